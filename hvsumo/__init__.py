@@ -1,0 +1,24 @@
+"""hvsumo: heavy vehicles that climb grades like real trucks in Eclipse SUMO, and their noise.
+
+The models (:mod:`hvsumo.dynamics`, :mod:`hvsumo.emission`, :mod:`hvsumo.profile`) are pure
+numpy functions in SI units; :mod:`hvsumo.control` binds them to a running libsumo simulation.
+"""
+
+from hvsumo.dynamics import TruckSpec, crawl_speed, full_throttle_acceleration
+from hvsumo.errors import InputError
+from hvsumo.fleet import PRESETS, preset
+from hvsumo.profile import GradeProfile, solve_fleet, speed_profile
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PRESETS",
+    "GradeProfile",
+    "InputError",
+    "TruckSpec",
+    "crawl_speed",
+    "full_throttle_acceleration",
+    "preset",
+    "solve_fleet",
+    "speed_profile",
+]

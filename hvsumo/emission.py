@@ -1,0 +1,183 @@
+"""Road-vehicle sound power: Nord2000 rolling and propulsion noise, FHWA TNM full-throttle engine.
+
+Each vehicle is a point source whose A-weighted sound power level L_WA [dB(A) re 1 pW] is the
+energetic sum of a rolling (tyre/road) and a propulsion (engine) part, as in the paper:
+
+* rolling, the paper's Eq. (1) with Nord2000 coefficients per third-octave band i::
+
+      L_WR,i = a_R,i + Δa_R,i + b_R,i · lg(v / 70 km/h) + 10 · lg(N / 4)
+
+  (Jonasson 2006, SP Rapport 2006:12, Eq. (3.1) and Tables A.1, A.2; the axle term applies to
+  heavy vehicles, category 3, whose a_R is tabulated for 4 axles);
+* propulsion, Nord2000 ``L_WP,i = a_P,i + b_P,i · (v − 70 km/h) / 70 km/h`` (ibid., Eq. (3.3)),
+  used for cars and for trucks that are not at full throttle;
+* full-throttle engine, the paper's Eq. (2): 111.6 dB(A) whatever the speed and grade (FHWA TNM).
+
+Speeds are in m/s; km/h appear only inside the reference speed of the tables.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib import resources
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike
+
+from hvsumo.decibel import energetic_sum
+
+#: Nord2000 reference speed v_ref = 70 km/h [m/s].
+REFERENCE_SPEED = 70.0 / 3.6
+#: Lowest speed at which rolling noise is evaluated [m/s]; below it the Nord2000 regression has
+#: no meaning and lg(v) diverges. At 1 m/s the rolling level is > 40 dB below the engine's.
+MIN_ROLLING_SPEED = 1.0
+#: Distance of TNM's reference emission levels, 50 ft [m] (FHWA TNM Technical Manual, Sec. 2.1).
+TNM_REFERENCE_DISTANCE = 15.24
+
+#: Vehicle categories of Nord2000: 1 light vehicles, 3 heavy multi-axle vehicles.
+CATEGORIES = (1, 3)
+
+
+@cache
+def _table(name: str) -> pd.DataFrame:
+    with resources.files("hvsumo").joinpath("data", name).open() as f:
+        return pd.read_csv(f, comment="#")
+
+
+def band_frequencies() -> np.ndarray:
+    """Third-octave band centre frequencies 25 Hz … 10 kHz [Hz], shape (27,)."""
+    return _table("nord2000_road.csv")["f_Hz"].to_numpy(float)
+
+
+def a_weighting() -> np.ndarray:
+    """A-weighting at the band centre frequencies [dB], shape (27,) (IEC 61672-1, Table 2)."""
+    return _table("a_weighting.csv")["A_dB"].to_numpy(float)
+
+
+def _coefficients(category: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(a_R + Δa_R, b_R, a_P, b_P) per band for Nord2000 *category* (1 or 3)."""
+    if category not in CATEGORIES:
+        raise ValueError(f"Nord2000 category must be one of {CATEGORIES}, got {category!r}")
+    t = _table("nord2000_road.csv")
+    a_r = t["aR_cat1" if category == 1 else "aR_cat3_4axle"] + t["dAR_nordic"]
+    return (a_r.to_numpy(float), t["bR"].to_numpy(float),
+            t[f"aP_cat{category}"].to_numpy(float), t[f"bP_cat{category}"].to_numpy(float))
+
+
+def rolling_noise_spectrum(speed: ArrayLike, axles: ArrayLike = 4, category: int = 3) -> np.ndarray:
+    """Nord2000 rolling-noise sound power per third-octave band (the paper's Eq. 1).
+
+    Parameters
+    ----------
+    speed : array_like
+        Vehicle speed [m/s]; values below :data:`MIN_ROLLING_SPEED` are evaluated there.
+    axles : array_like, default 4
+        Number of axles N [-]; the term 10·lg(N/4) [dB] applies to category 3 only
+        (3 dB per doubling of axles, Jonasson 2006, Sec. 3.2).
+    category : {1, 3}
+        Nord2000 vehicle category: 1 light vehicles, 3 heavy vehicles.
+
+    Returns
+    -------
+    numpy.ndarray
+        L_WR,i [dB re 1 pW], unweighted, shape ``broadcast(speed, axles).shape + (27,)``:
+        ``a_R,i + Δa_R,i + b_R,i·lg(v/v_ref) + 10·lg(N/4)`` with v_ref = 70 km/h and the
+        Nordic (Swedish/Norwegian/Finnish) road correction Δa_R of Table A.2.
+
+    References
+    ----------
+    H. Jonasson, "Acoustic source modelling of Nordic road vehicles", SP Rapport 2006:12,
+    Eq. (3.1), Tables A.1 and A.2.
+    """
+    a_r, b_r, _, _ = _coefficients(category)
+    v = np.maximum(np.asarray(speed, dtype=float), MIN_ROLLING_SPEED)
+    level = a_r + b_r * np.log10(v / REFERENCE_SPEED)[..., None]
+    if category == 3:
+        level = level + (10.0 * np.log10(np.asarray(axles, dtype=float) / 4.0))[..., None]
+    return level
+
+
+def propulsion_noise_spectrum(speed: ArrayLike, category: int = 3) -> np.ndarray:
+    """Nord2000 propulsion (engine, exhaust, transmission) sound power per band, part load.
+
+    Parameters
+    ----------
+    speed : array_like
+        Vehicle speed [m/s].
+    category : {1, 3}
+        Nord2000 vehicle category.
+
+    Returns
+    -------
+    numpy.ndarray
+        L_WP,i = a_P,i + b_P,i·(v − v_ref)/v_ref [dB re 1 pW], unweighted, shape
+        ``speed.shape + (27,)``, v_ref = 70 km/h (Jonasson 2006, Eq. (3.3), Table A.1; constant
+        speed, no acceleration term).
+    """
+    _, _, a_p, b_p = _coefficients(category)
+    v = np.asarray(speed, dtype=float)
+    return a_p + b_p * ((v - REFERENCE_SPEED) / REFERENCE_SPEED)[..., None]
+
+
+def a_weighted_total(spectrum_db: ArrayLike) -> np.ndarray:
+    """A-weighted total L_A = 10·lg Σ_i 10^((L_i + A_i)/10) [dB(A)] over the last (band) axis."""
+    return energetic_sum(np.asarray(spectrum_db) + a_weighting(), axis=-1)
+
+
+def rolling_noise_level(speed: ArrayLike, axles: ArrayLike = 4, category: int = 3) -> np.ndarray:
+    """A-weighted rolling-noise sound power level L_WA,rolling [dB(A)] (the paper's Eq. 1).
+
+    Parameters
+    ----------
+    speed : array_like
+        Vehicle speed [m/s].
+    axles : array_like, default 4
+        Number of axles N [-] (category 3 only).
+    category : {1, 3}
+        Nord2000 category.
+
+    Returns
+    -------
+    numpy.ndarray
+        A-weighted sum of :func:`rolling_noise_spectrum` [dB(A) re 1 pW]. For a 9-axle truck:
+        110.9 dB(A) at 70 km/h, 100.7 dB(A) at 35 km/h, 94.6 dB(A) at 22.5 km/h.
+    """
+    return a_weighted_total(rolling_noise_spectrum(speed, axles, category))
+
+
+def propulsion_noise_level(speed: ArrayLike, category: int = 3) -> np.ndarray:
+    """A-weighted Nord2000 part-load propulsion sound power level [dB(A) re 1 pW].
+
+    See :func:`propulsion_noise_spectrum`; speed in [m/s].
+    """
+    return a_weighted_total(propulsion_noise_spectrum(speed, category))
+
+
+def engine_noise_level() -> float:
+    """Full-throttle heavy-vehicle engine sound power level L_WA,engine [dB(A)] (the paper's Eq. 2).
+
+    FHWA TNM gives heavy trucks at full throttle a constant reference energy mean emission level
+    C = 80 dB(A) at r = 15.24 m (50 ft) (TNM Technical Manual, Table 10). Over hard ground a point
+    source radiates into a half space, so L_W = L_p + 10·lg(2π·r²):
+    80 + 10·lg(2π·15.24²) = 111.64 dB(A), independent of speed and grade.
+
+    Returns
+    -------
+    float
+        111.64 [dB(A) re 1 pW].
+    """
+    tnm = _table("tnm_remel.csv").set_index("vehicle")
+    level_at_r = float(tnm.loc["heavy_truck", "C_full_throttle"])
+    return level_at_r + 10.0 * np.log10(2.0 * np.pi * TNM_REFERENCE_DISTANCE**2)
+
+
+def engine_noise_spectrum() -> np.ndarray:
+    """Full-throttle engine sound power per band [dB re 1 pW], shape (27,).
+
+    TNM gives only an A-weighted level; the band shape here is Nord2000's category 3 propulsion
+    spectrum at 70 km/h (Table A.1), shifted so that its A-weighted total is
+    :func:`engine_noise_level`.
+    """
+    shape = propulsion_noise_spectrum(REFERENCE_SPEED, 3)
+    return shape + (engine_noise_level() - a_weighted_total(shape))

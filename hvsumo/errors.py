@@ -1,0 +1,38 @@
+"""The one error type of hvsumo's inputs.
+
+Every problem with a user's file or value is raised as :class:`InputError` with a one-line message
+that names the file, the key (or line) and what was expected. The CLI prints that line and exits
+with status 2; the Python API lets it propagate.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class InputError(ValueError):
+    """A scenario, study, profile or truck value that cannot be used.
+
+    Parameters
+    ----------
+    message : str
+        What was wrong and what was expected.
+    source : str, optional
+        The file (and key or line) the value came from; prefixed as ``source: message``.
+    """
+
+    def __init__(self, message: str, source: str | None = None):
+        self.source = source
+        self.detail = message
+        super().__init__(f"{source}: {message}" if source else message)
+
+
+class SimulationError(RuntimeError):
+    """SUMO refused the network or demand; the message is SUMO's own, on one line."""
+
+
+def near_match(word: str, choices: Iterable[str]) -> str:
+    """Return ``" (did you mean 'x'?)"`` for the closest of *choices*, or ``""``."""
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
