@@ -196,7 +196,7 @@ class FleetProfiles:
     chainage_m : numpy.ndarray
         Grid of front chainages [m], shape (n_x,).
     speed : numpy.ndarray
-        Speed [m/s], shape (n_trucks, n_x), float32 (fleets of 10⁴ trucks fit in memory).
+        Speed [m/s], shape (n_trucks, n_x).
     full_throttle : numpy.ndarray
         Whether each truck is at full throttle there (False while it holds its max speed), bool.
     """
@@ -216,7 +216,7 @@ class FleetProfiles:
         """dv/dt [m/s²], shape (n_trucks, n_x): full-throttle acceleration, 0 while holding the
         max speed or standing stalled."""
         fleet = stack_trucks(self.trucks, column=True)
-        a = full_throttle_acceleration(fleet, self.speed.astype(float), self.grade())
+        a = full_throttle_acceleration(fleet, self.speed, self.grade())
         return np.where(self.full_throttle & ((self.speed > 0) | (a > 0)), a, 0.0)
 
     def time_s(self) -> np.ndarray:
@@ -226,7 +226,7 @@ class FleetProfiles:
         :meth:`stalled_at_m`.
         """
         dx = np.diff(self.chainage_m)
-        v_sum = self.speed[:, 1:].astype(float) + self.speed[:, :-1]
+        v_sum = self.speed[:, 1:] + self.speed[:, :-1]
         dt = np.where(v_sum > 0, 2.0 * dx / np.where(v_sum > 0, v_sum, 1.0), 0.0)
         return np.concatenate([np.zeros((len(self.speed), 1)), np.cumsum(dt, axis=1)], axis=1)
 
@@ -282,7 +282,7 @@ def solve_fleet(trucks: Sequence[TruckSpec], profile: GradeProfile, v0: ArrayLik
     v_max_sq = fleet.max_speed**2
     e = np.minimum(np.broadcast_to(np.asarray(v0, float), (n,)) ** 2, v_max_sq)
     # filled one chainage row at a time (contiguous writes), returned as (n_trucks, n_x) views
-    speed = np.empty((len(x), n), np.float32)
+    speed = np.empty((len(x), n))
     full = np.empty((len(x), n), bool)
     for k in range(len(x) - 1):
         dx = x[k + 1] - x[k]
@@ -327,7 +327,7 @@ def speed_profile(truck: TruckSpec, profile: GradeProfile, v0: float,
         "chainage_m": sol.chainage_m,
         "grade_pct": 100.0 * sol.grade()[0],
         "elevation_m": profile.elevation_at(sol.chainage_m),
-        "speed_kmh": 3.6 * sol.speed[0].astype(float),
+        "speed_kmh": 3.6 * sol.speed[0],
         "accel_ms2": sol.acceleration()[0],
         "time_s": sol.time_s()[0],
         "full_throttle": sol.full_throttle[0],

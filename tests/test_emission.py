@@ -1,0 +1,79 @@
+"""Emission models against the paper and the reference values computed from the Nord2000 tables."""
+
+import numpy as np
+import pytest
+
+from hvsumo.dynamics import crawl_speed
+from hvsumo.emission import (
+    a_weighted_total,
+    band_frequencies,
+    engine_noise_level,
+    engine_noise_spectrum,
+    propulsion_noise_level,
+    rolling_noise_level,
+    rolling_noise_spectrum,
+)
+
+KMH = 1 / 3.6
+
+
+def test_bands_are_the_27_third_octaves():
+    f = band_frequencies()
+    assert len(f) == 27 and f[0] == 25 and f[-1] == 10000
+
+
+def test_rolling_9_axles_at_70_kmh():
+    # shared/reference README: Nord2000 cat 3 + Nordic correction + 10·lg(9/4) = 110.9 dB(A)
+    # (the paper's Fig. 1 shows 111.6 with its final coefficient set)
+    assert rolling_noise_level(70 * KMH, 9) == pytest.approx(110.9, abs=0.2)
+
+
+def test_rolling_drops_10_dB_from_70_to_35_kmh():
+    # paper Sec. 2: "Below 35 km/h ... engine noise is shown to be 10 dB higher"; reference: 100.7
+    drop = rolling_noise_level(70 * KMH, 9) - rolling_noise_level(35 * KMH, 9)
+    assert drop >= 10.0
+    assert rolling_noise_level(35 * KMH, 9) == pytest.approx(100.7, abs=0.2)
+
+
+def test_engine_is_tnm_full_throttle_constant():
+    # TNM C = 80 dB(A) at 15.24 m → 80 + 10·lg(2π·15.24²) = 111.64 dB(A); paper Eq. (2): 111.6
+    assert engine_noise_level() == pytest.approx(111.64, abs=0.01)
+    assert a_weighted_total(engine_noise_spectrum()) == pytest.approx(engine_noise_level())
+
+
+def test_crossover_near_70_kmh():
+    # paper: "At 70 km/h, rolling noise is equal to engine noise" (its coefficients); with the
+    # tables shipped here the reference README computes 73.3 km/h for the rounded 111.6 dB(A)
+    v = np.linspace(50, 100, 5001) * KMH
+    crossing = v[np.argmin(np.abs(rolling_noise_level(v, 9) - 111.6))] / KMH
+    assert crossing == pytest.approx(73.3, abs=0.1)
+
+
+def test_engine_15_dB_above_rolling_at_8pct_crawl(bdouble):
+    # paper Sec. 4: on 8 % at 22.5 km/h "engine noise ... more than 15 dB above rolling noise"
+    v = crawl_speed(bdouble, 0.08)
+    assert engine_noise_level() - rolling_noise_level(v, 9) > 15.0
+
+
+def test_axle_term_is_3_dB_per_doubling():
+    # paper Eq. (1): 10·lg(N/4); every band shifts by the same amount
+    diff = rolling_noise_spectrum(20.0, 8) - rolling_noise_spectrum(20.0, 4)
+    assert np.allclose(diff, 10 * np.log10(2))
+
+
+def test_rolling_increases_monotonically_with_speed():
+    levels = rolling_noise_level(np.linspace(5, 30, 50), 9)
+    assert np.all(np.diff(levels) > 0)
+
+
+def test_vectorised_shapes_and_light_vehicles():
+    v = np.array([[10.0, 20.0], [25.0, 30.0]])
+    assert rolling_noise_spectrum(v, 9).shape == (2, 2, 27)
+    assert rolling_noise_level(v, category=1).shape == (2, 2)
+    # a car (category 1) is quieter than a 9-axle truck at the same speed
+    assert np.all(rolling_noise_level(v, category=1) < rolling_noise_level(v, 9))
+    assert np.all(propulsion_noise_level(v, category=1) < propulsion_noise_level(v, category=3))
+
+
+def test_zero_speed_is_finite():
+    assert np.isfinite(rolling_noise_level(0.0, 9))
