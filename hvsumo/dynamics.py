@@ -278,6 +278,11 @@ class AccelerationCoefficients:
             k_grade=np.asarray(GRAVITY / truck.mass_factor),
         )
 
+    def take(self, index: ArrayLike) -> AccelerationCoefficients:
+        """The coefficients of trucks *index* (of a stacked fleet), e.g. one entry per vehicle."""
+        return AccelerationCoefficients(**{f.name: getattr(self, f.name)[index]
+                                           for f in fields(self)})
+
     def acceleration(self, speed: ArrayLike, cos: ArrayLike, sin: ArrayLike) -> np.ndarray:
         """a [m/s²] at speed [m/s] on a grade of angle θ given as cos θ and sin θ."""
         v = np.asarray(speed, dtype=float)
@@ -319,3 +324,51 @@ def crawl_speed(truck, grade: ArrayLike, iterations: int = 60) -> np.ndarray:
         hi = np.where(accelerating, hi, mid)
     stalled = full_throttle_acceleration(truck, 0.0, grade) <= 0
     return np.where(stalled, 0.0, 0.5 * (lo + hi))
+
+
+def full_throttle_step(coefficients: AccelerationCoefficients, speed: ArrayLike, grade: ArrayLike,
+                       step_s: float, max_speed: ArrayLike, ballistic: bool = False
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Speed after one time step at full throttle, consistent with SUMO's position update.
+
+    The speed change obeys the work-energy balance over the distance the simulator moves the
+    vehicle in the step, v₁² − v₀² = 2·a·Δx, with a evaluated at the step's mean speed
+    (one predictor-corrector pass):
+
+    * Euler (SUMO's default, Δx = v₁·Δt): v₁ = a·Δt + sqrt((a·Δt)² + v₀²);
+    * ballistic (Δx = (v₀ + v₁)/2·Δt): v₁ = v₀ + a·Δt.
+
+    Parameters
+    ----------
+    coefficients : AccelerationCoefficients
+        One entry per vehicle (see :meth:`AccelerationCoefficients.take`).
+    speed : array_like
+        Current speed v₀ [m/s].
+    grade : array_like
+        Chord grade under each vehicle [-].
+    step_s : float
+        Time step Δt [s].
+    max_speed : array_like
+        Cruise speed [m/s]; the result is capped to it.
+    ballistic : bool
+        Whether SUMO runs with ``--step-method.ballistic``.
+
+    Returns
+    -------
+    speed : numpy.ndarray
+        v₁ [m/s], in [0, max_speed].
+    full_throttle : numpy.ndarray
+        bool: the truck needs full throttle (the uncapped v₁ is below its max speed).
+    """
+    v0 = np.asarray(speed, dtype=float)
+    cos, sin = _angle(grade)
+
+    def advance(a):
+        if ballistic:
+            return np.maximum(v0 + a * step_s, 0.0)
+        a_dt = a * step_s
+        return a_dt + np.sqrt(a_dt * a_dt + v0 * v0)
+
+    v1 = advance(coefficients.acceleration(v0, cos, sin))
+    v1 = advance(coefficients.acceleration(0.5 * (v0 + v1), cos, sin))
+    return np.minimum(v1, max_speed), v1 < max_speed

@@ -181,3 +181,47 @@ def engine_noise_spectrum() -> np.ndarray:
     """
     shape = propulsion_noise_spectrum(REFERENCE_SPEED, 3)
     return shape + (engine_noise_level() - a_weighted_total(shape))
+
+
+def vehicle_levels(speed, heavy, axles, full_throttle, bands: bool = False):
+    """Rolling, engine and total L_WA [dB(A)] of a mix of vehicles (and per-band L_W [dB]).
+
+    Heavy vehicles: Nord2000 category 3 rolling with the axle term (paper Eq. 1) and the TNM
+    full-throttle engine level (Eq. 2) while at full throttle, Nord2000 category 3 part-load
+    propulsion otherwise (cruising at the limiter, held back by traffic, or driven by SUMO).
+    Light vehicles: Nord2000 category 1 rolling and propulsion.
+
+    Parameters
+    ----------
+    speed : numpy.ndarray
+        Speed [m/s], shape (n,).
+    heavy, full_throttle : numpy.ndarray
+        bool, shape (n,).
+    axles : numpy.ndarray
+        Number of axles (used for heavy vehicles), shape (n,).
+    bands : bool
+        Also return the unweighted total spectrum, shape (n, 27).
+
+    Returns
+    -------
+    rolling, engine, total : numpy.ndarray
+        L_WA [dB(A) re 1 pW], shape (n,); total is their energetic sum.
+    bands : numpy.ndarray or None
+        Total L_W per third-octave band [dB re 1 pW], shape (n, 27), if *bands*.
+    """
+    speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
+    full_throttle = np.asarray(full_throttle, bool)
+    rolling = np.where(heavy, rolling_noise_level(speed, axles, 3),
+                       rolling_noise_level(speed, category=1))
+    part_load = np.where(heavy, propulsion_noise_level(speed, 3), propulsion_noise_level(speed, 1))
+    engine = np.where(heavy & full_throttle, engine_noise_level(), part_load)
+    total = energetic_sum(np.stack([rolling, engine]), axis=0)
+    if not bands:
+        return rolling, engine, total, None
+    h = heavy[:, None]
+    rolling_b = np.where(h, rolling_noise_spectrum(speed, axles, 3),
+                         rolling_noise_spectrum(speed, category=1))
+    engine_b = np.where(h & full_throttle[:, None], engine_noise_spectrum(),
+                        np.where(h, propulsion_noise_spectrum(speed, 3),
+                                 propulsion_noise_spectrum(speed, 1)))
+    return rolling, engine, total, energetic_sum(np.stack([rolling_b, engine_b]), axis=0)

@@ -9,13 +9,16 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from hvsumo.errors import InputError
+
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside *path*; on success rename it to *path*, else delete it.
 
     The temporary name keeps *path*'s suffix (``.tmp-XXXX.png``) so writers that pick a format by
-    extension still work. Readers never see a half-written file.
+    extension still work. Readers never see a half-written file. The file gets the permissions
+    of a normally created one (0666 less the umask), not mkstemp's 0600.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -23,6 +26,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
                                dir=path.parent)
     os.close(fd)
     tmp = Path(tmp)
+    tmp.chmod(0o666 & ~_umask())
     try:
         yield tmp
         os.replace(tmp, path)
@@ -46,3 +50,26 @@ def write_table(path: str | Path, df) -> Path:
         else:
             df.to_csv(tmp, index=False)
     return path
+
+
+def check_writable(folder: str | Path) -> None:
+    """Raise InputError unless *folder* can be made and written."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".hvsumo-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise InputError(f"output folder cannot be written: {err.strerror}", str(folder)) from None
+
+
+def _umask() -> int:
+    """The process's umask, read without changing it (os.umask would, for all threads)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0o022

@@ -1,0 +1,148 @@
+"""The ``hvsumo`` command: ``run | compare | batch | profile | presets | build-network``.
+
+Options follow sumolib's conventions (long dashed names, units in the name: ``--v0-kmh``).
+Bad input ends with one line on stderr naming the file, key and what was expected, exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hvsumo.errors import InputError, SimulationError
+
+#: The bundled default grade profile.
+DEFAULT_PROFILE = Path(__file__).resolve().parents[1] / "networks" / "mount_ousley" / "profile.csv"
+
+
+def _presets(args) -> int:
+    from hvsumo.dynamics import crawl_speed
+    from hvsumo.fleet import PRESETS
+
+    print(f"{'preset':<16}{'axles':>6}{'mass t':>8}{'power kW':>10}{'kW/t':>7}"
+          f"{'length m':>10}{'crawl 8% km/h':>15}")
+    for name, spec in PRESETS.items():
+        print(f"{name:<16}{spec.axles:>6}{spec.mass_kg / 1000:>8.1f}{spec.power_kw:>10.0f}"
+              f"{spec.power_to_mass_kw_per_t:>7.2f}{spec.length_m:>10.1f}"
+              f"{3.6 * float(crawl_speed(spec, 0.08)):>15.1f}")
+    return 0
+
+
+def profile_table(truck, profile, v0_kmh: float, step_m: float = 1.0):
+    """The analytic speed profile with the truck's rolling, engine and total L_WA [dB(A)]."""
+    from hvsumo.emission import vehicle_levels
+    from hvsumo.profile import speed_profile
+
+    df = speed_profile(truck, profile, v0_kmh / 3.6, step_m)
+    n = len(df)
+    rolling, engine, total, _ = vehicle_levels(df.speed_kmh.to_numpy() / 3.6, np.ones(n, bool),
+                                               np.full(n, truck.axles), df.full_throttle)
+    return df.assign(rolling_dBA=rolling, engine_dBA=engine, total_dBA=total)
+
+
+def _profile(args) -> int:
+    from hvsumo import plots
+    from hvsumo.files import check_writable, write_table
+    from hvsumo.fleet import preset
+    from hvsumo.profile import GradeProfile
+
+    truck = preset(args.truck)
+    profile = GradeProfile.from_csv(args.grade_profile)
+    if not 0 <= args.v0_kmh <= 200:
+        raise InputError(f"--v0-kmh: expected a speed in [0, 200] km/h, got {args.v0_kmh:g}")
+    out = Path(args.out)
+    df = profile_table(truck, profile, args.v0_kmh, args.step_m)
+    check_writable(out.parent)
+    write_table(out, df)
+    fig1 = plots.figure_levels_vs_speed(out.parent / "fig1_levels_vs_speed.png", truck.axles)
+    fig2 = plots.figure_grade_speed(out.parent / "fig2_grade_speed.png", {truck.name: df})
+    v = df.speed_kmh
+    engine_first = df.chainage_m[df.rolling_dBA < df.engine_dBA]
+    print(f"{truck.name} ({truck.power_to_mass_kw_per_t:.1f} kW/t) on {profile.source}: "
+          f"{v.iloc[0]:.1f} → min {v.min():.1f} km/h at {df.chainage_m[v.idxmin()]:.0f} m, "
+          f"{df.time_s.iloc[-1]:.0f} s over {profile.length_m:.0f} m")
+    if len(engine_first):
+        print(f"engine noise above rolling noise from {engine_first.iloc[0]:.0f} m")
+    if df.attrs["stalled_at_m"] is not None:
+        print(f"the truck stalls at {df.attrs['stalled_at_m']:.0f} m (grade beyond its "
+              "gradeability)")
+    print(f"wrote {out}, {fig1}, {fig2}")
+    return 0
+
+
+def _run(args) -> int:
+    from dataclasses import replace
+
+    from hvsumo.run import run_scenario
+    from hvsumo.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.bands:
+        scenario = replace(scenario, output=replace(scenario.output, bands=True))
+    result = run_scenario(scenario, args.out, trucks=args.trucks, gui=args.gui,
+                          progress=False if args.no_progress else None)
+    s = result.summary
+    print(f"{scenario.name} ({s['trucks']} trucks, seed {s['seed']}): {s['simulated_s']:.0f} s "
+          f"simulated in {s['wall_s']:.1f} s, {s['vehicles']['seen']} vehicles, "
+          f"{s['collisions']} collisions, {s['teleports']} teleports")
+    v = result.vehicles
+    for type_id, group in v[v.vehicle_type.isin(list(scenario.trucks))].groupby("vehicle_type"):
+        print(f"  {type_id}: {len(group)} trucks, min speed {group.min_speed_kmh.min():.1f} km/h, "
+              f"engine dominates {group.engine_dominated_m.mean():.0f} m of the route on average")
+    if s["vehicles"]["stalled"]:
+        print(f"  stalled (grade beyond gradeability): {', '.join(s['vehicles']['stalled'])}")
+    print(f"outputs in {result.out_dir}/")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hvsumo", description="Heavy vehicles on grade in SUMO, and the noise they make.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("presets", help="list the truck presets with kW/t and crawl speed on 8 %")
+    p.set_defaults(func=_presets)
+
+    p = sub.add_parser("profile", help="analytic speed and noise of one truck along a profile")
+    p.add_argument("--truck", default="b-double-9", help="preset name (default b-double-9)")
+    p.add_argument("--grade-profile", default=str(DEFAULT_PROFILE),
+                   help="grade profile CSV (default: the bundled Mount Ousley climb)")
+    p.add_argument("--v0-kmh", type=float, default=100.0, help="entry speed [km/h]")
+    p.add_argument("--step-m", type=float, default=1.0, help="integration step [m]")
+    p.add_argument("--out", default="hvsumo-out/profile.csv",
+                   help="output CSV (figures are written beside it)")
+    p.set_defaults(func=_profile)
+
+    p = sub.add_parser("run", help="run a scenario in SUMO (default: the paper's single B-double)")
+    p.add_argument("scenario", nargs="?", default=None,
+                   help="scenario TOML (default: scenarios/mount_ousley_single_truck.toml)")
+    p.add_argument("--out", default="hvsumo-out", help="output folder (default hvsumo-out)")
+    p.add_argument("--trucks", choices=("plugin", "sumo"), default="plugin",
+                   help="plugin: full-throttle equation of motion; sumo: SUMO's car-following "
+                        "(slope ignored, the speed-limit model)")
+    p.add_argument("--gui", action="store_true", help="run sumo-gui through traci")
+    p.add_argument("--bands", action="store_true",
+                   help="add third-octave band levels to the trace")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``hvsumo`` console script; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (InputError, SimulationError) as err:
+        print(f"hvsumo: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("hvsumo: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,666 @@
+"""The paper's figures and the maps of a traffic stream, written as PNG files.
+
+Every function takes tables whose column names carry their unit (``chainage_m``, ``speed_kmh``,
+``rolling_dBA``) and a path, draws with matplotlib's object API (a
+:class:`~matplotlib.figure.Figure` on a :class:`~matplotlib.backends.backend_agg.FigureCanvasAgg`;
+no pyplot, so it works headless and in worker processes), writes the PNG atomically
+(:func:`hvsumo.files.atomic_path`: the figure appears whole or not at all) and returns the path.
+
+* :func:`figure_levels_vs_speed` — the paper's Figure 1, rolling and full-throttle engine noise
+  against speed;
+* :func:`figure_grade_speed` — Figure 2, grade and speed along the road for one or more runs;
+* :func:`figure_contributions` — Figure 3, rolling and engine noise per point source;
+* :func:`figure_point_source_map` — levels and energy shares of a traffic stream along the road;
+* :func:`figure_comparison` — plugin trucks against speed-limit (SUMO-driven) trucks;
+* :func:`figure_fleet` — crawl speed and engine-dominated length against power-to-mass.
+
+Levels are A-weighted sound power levels L_WA [dB(A) re 1 pW]; speeds are km/h on the axes only
+(the model functions of :mod:`hvsumo.emission` take m/s).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.ticker import PercentFormatter
+
+from hvsumo.decibel import energetic_sum, to_energy, to_level
+from hvsumo.emission import engine_noise_level, rolling_noise_level
+from hvsumo.errors import InputError
+from hvsumo.files import atomic_path
+from hvsumo.profile import GradeProfile
+
+#: Resolution of the written PNGs [dots per inch].
+DPI = 150
+
+#: One colour per quantity, the same in every figure.
+COLORS = {
+    "rolling": "tab:blue",
+    "engine": "tab:red",
+    "total": "black",
+    "grade": "tab:green",
+    "max": "tab:orange",
+    "heavy": "tab:brown",
+    "engine_shade": "tab:red",
+    "difference_shade": "tab:orange",
+}
+#: Colours of the runs of one figure (no green: that is the grade's).
+RUN_COLORS = ("tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown", "tab:pink",
+              "tab:gray", "tab:olive", "tab:cyan")
+#: Opacity of shaded (engine-dominated) stretches.
+SHADE_ALPHA = 0.12
+
+_LWA_LABEL = "Sound power level $L_{WA}$ [dB(A) re 1 pW]"
+_DISTANCE_LABEL = "Distance along the road [m]"
+#: Names a period column of a point-source table may have (first found is used).
+_PERIOD_COLUMNS = ("period", "period_s", "period_start_s", "begin_s", "interval")
+
+
+# --------------------------------------------------------------------------------------------
+# shared helpers: layout, styling, saving, validation, shading
+
+
+def _figure(nrows: int = 1, ncols: int = 1, *, size: tuple[float, float] = (8.0, 4.5),
+            height_ratios: Sequence[float] | None = None,
+            sharex: bool = True) -> tuple[Figure, np.ndarray]:
+    """A new figure on an Agg canvas with a grid of axes (always returned as a flat array)."""
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, sharex=sharex, squeeze=False,
+                        gridspec_kw={"height_ratios": height_ratios} if height_ratios else None)
+    return fig, axes.ravel()
+
+
+def _style(ax: Axes, xlabel: str | None = None, ylabel: str | None = None,
+           title: str | None = None, legend: bool = True, legend_loc: str = "best") -> None:
+    """Labels, a light grid and (if anything is labelled) a legend for *ax*.
+
+    *legend_loc* is a matplotlib location, or ``"outside"`` for a legend of *ax*'s entries
+    below the whole figure (for panels whose lines fill the axes).
+    """
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, color="0.85", linewidth=0.6)
+    ax.set_axisbelow(True)
+    handles, labels = ax.get_legend_handles_labels()
+    if not (legend and handles):
+        return
+    if legend_loc == "outside":
+        ax.get_figure().legend(handles, labels, loc="outside lower center",
+                               ncols=min(3, len(handles)), fontsize="small", frameon=False)
+    else:
+        ax.legend(loc=legend_loc, fontsize="small", framealpha=0.9)
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
+    """Write *fig* as PNG to *path* atomically and return the path."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=DPI, format="png")
+    return path
+
+
+def _require(df: pd.DataFrame, columns: Iterable[str], figure: str) -> None:
+    """Raise :class:`InputError` if *df* is empty or lacks any of *columns*."""
+    if not isinstance(df, pd.DataFrame):
+        raise InputError(f"{figure}: expected a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise InputError(f"{figure}: missing column(s) {', '.join(missing)}; "
+                         f"have {', '.join(map(str, df.columns)) or 'none'}")
+    if df.empty:
+        raise InputError(f"{figure}: the table has no rows")
+
+
+def _distance_column(df: pd.DataFrame, figure: str) -> str:
+    """``source_m`` if present, else ``chainage_m``."""
+    for name in ("source_m", "chainage_m"):
+        if name in df.columns:
+            return name
+    raise InputError(f"{figure}: missing a distance column; expected source_m or chainage_m, "
+                     f"have {', '.join(map(str, df.columns)) or 'none'}")
+
+
+def _cell_edges(x: np.ndarray) -> np.ndarray:
+    """Edges of the stretch each point stands for: midpoints between points, ends at the ends.
+
+    *x* is sorted; shape (n,) → (n + 1,).
+    """
+    if len(x) == 1:
+        return np.array([x[0] - 0.5, x[0] + 0.5])
+    mid = 0.5 * (x[1:] + x[:-1])
+    return np.concatenate([[x[0]], mid, [x[-1]]])
+
+
+def _spans(x: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
+    """(start, width) of each run of consecutive True in *mask*, on the cells of *x*."""
+    edges = _cell_edges(x)
+    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    starts = np.flatnonzero(m[1:] & ~m[:-1])
+    ends = np.flatnonzero(~m[1:] & m[:-1])
+    return [(float(edges[s]), float(edges[e] - edges[s])) for s, e in zip(starts, ends,
+                                                                          strict=True)]
+
+
+def _shade(ax: Axes, spans: list[tuple[float, float]], color: str, label: str,
+           alpha: float = SHADE_ALPHA, hatch: str | None = None) -> None:
+    """Shade the x-*spans* over the full height of *ax*, as one artist with one legend entry."""
+    if spans:
+        ax.broken_barh(spans, (0.0, 1.0), transform=ax.get_xaxis_transform(),
+                       facecolor=color if hatch is None else "none",
+                       edgecolor=color if hatch else "none", linewidth=0, hatch=hatch,
+                       alpha=alpha, label=label, zorder=0)
+
+
+def _length_fraction(x: np.ndarray, mask: np.ndarray) -> tuple[float, float]:
+    """(length [m], fraction of the route) where *mask* holds, on the cells of *x*."""
+    widths = np.diff(_cell_edges(x))
+    total = float(widths.sum())
+    length = float(widths[np.asarray(mask, bool)].sum())
+    return length, (length / total if total > 0 else 0.0)
+
+
+def _sorted(df: pd.DataFrame, column: str) -> pd.DataFrame:
+    return df.sort_values(column, kind="stable").reset_index(drop=True)
+
+
+def _engine_dominant(values: pd.Series) -> np.ndarray:
+    """Boolean "engine dominates" from a column of labels ("engine"/"rolling") or booleans."""
+    if values.dtype == bool:
+        return values.to_numpy()
+    return values.astype(str).str.strip().str.lower().eq("engine").to_numpy()
+
+
+def _grade_plateaus(x: np.ndarray, grade_pct: np.ndarray,
+                    min_fraction: float = 0.04) -> list[tuple[float, float]]:
+    """(middle [m], grade [%]) of stretches of constant grade (to 0.1 %) long enough to label.
+
+    The grade of point k holds from x[k] to x[k + 1] (a step line), so a breakpoint profile
+    (one point per segment) and a densely sampled one give the same stretches.
+    """
+    rounded = np.round(grade_pct, 1)
+    change = np.flatnonzero(np.diff(rounded) != 0) + 1
+    bounds = np.concatenate([[0], change, [len(x)]])
+    route = x[-1] - x[0]
+    out = []
+    for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+        end = x[min(b, len(x) - 1)]
+        if route > 0 and np.isfinite(rounded[a]) and end - x[a] >= min_fraction * route:
+            out.append((0.5 * (x[a] + end), float(rounded[a])))
+    return out
+
+
+def _label_plateaus(ax: Axes, x: np.ndarray, grade_pct: np.ndarray) -> None:
+    for middle, grade in _grade_plateaus(x, grade_pct):
+        ax.annotate(f"{grade:g} %", (middle, grade), xytext=(0, 3), textcoords="offset points",
+                    ha="center", va="bottom", fontsize="small", color=COLORS["grade"])
+
+
+def _grade_panel(ax: Axes, x: np.ndarray, grade_pct: np.ndarray) -> None:
+    """Grade [%] as a step line with the long constant grades labelled."""
+    ax.plot(x, grade_pct, drawstyle="steps-post", color=COLORS["grade"], linewidth=1.5)
+    _label_plateaus(ax, x, grade_pct)
+    low, high = float(np.nanmin(grade_pct)), float(np.nanmax(grade_pct))
+    pad = max(0.15 * (high - low), 0.5)
+    ax.set_ylim(min(low, 0.0) - 0.3 * pad, high + pad)
+
+
+def _rolling_equals_engine_minus(margin_db: float, axles: float) -> float:
+    """Speed [km/h] at which rolling noise is *margin_db* below full-throttle engine noise.
+
+    Rolling noise grows monotonically with speed, so the speed is interpolated on a fine grid
+    (0.01 km/h over 1-250 km/h); NaN if it lies outside.
+    """
+    v_kmh = np.arange(1.0, 250.0, 0.01)
+    rolling = rolling_noise_level(v_kmh / 3.6, axles)
+    target = engine_noise_level() - margin_db
+    if not rolling[0] <= target <= rolling[-1]:
+        return float("nan")
+    return float(np.interp(target, rolling, v_kmh))
+
+
+# --------------------------------------------------------------------------------------------
+# the figures
+
+
+def figure_levels_vs_speed(path: str | Path, axles: int = 9,
+                           speeds_kmh: Sequence[float] | np.ndarray | None = None) -> Path:
+    """The paper's Figure 1: rolling and full-throttle engine noise against speed.
+
+    Draws the Nord2000 rolling noise L_WA,rolling (:func:`hvsumo.emission.rolling_noise_level`),
+    the TNM full-throttle engine noise L_WA,engine (:func:`hvsumo.emission.engine_noise_level`)
+    and their energetic total; marks the crossover speed (rolling = engine; 72.8 km/h for
+    9 axles) and the speed below which engine noise is 10 dB above rolling noise (35.0 km/h for
+    9 axles), and shades the engine-dominated speeds.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write (its folder is created).
+    axles : int, default 9
+        Number of axles N of the truck [-].
+    speeds_kmh : array_like, optional
+        Speeds to draw [km/h]; default 10-110 km/h in 0.5 km/h steps.
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    v_kmh = (np.arange(10.0, 110.0 + 1e-9, 0.5) if speeds_kmh is None
+             else np.sort(np.asarray(speeds_kmh, dtype=float)))
+    if v_kmh.size == 0 or not np.all(np.isfinite(v_kmh)) or v_kmh[0] <= 0:
+        raise InputError("figure_levels_vs_speed: speeds_kmh must be finite, positive and "
+                         "non-empty")
+    rolling = rolling_noise_level(v_kmh / 3.6, axles)
+    engine = np.full_like(rolling, engine_noise_level())
+    total = energetic_sum(np.stack([rolling, engine]), axis=0)
+    v_cross = _rolling_equals_engine_minus(0.0, axles)
+    v_10db = _rolling_equals_engine_minus(10.0, axles)
+
+    fig, (ax,) = _figure()
+    lo, hi = v_kmh[0], v_kmh[-1]
+    if np.isfinite(v_cross) and v_cross > lo:
+        _shade(ax, [(lo, min(v_cross, hi) - lo)], COLORS["engine_shade"],
+               "engine dominates (engine > rolling)")
+    if np.isfinite(v_10db) and v_10db > lo:
+        _shade(ax, [(lo, min(v_10db, hi) - lo)], COLORS["engine_shade"],
+               "rolling inconsequential (engine ≥ rolling + 10 dB)", alpha=0.35, hatch="//")
+    ax.plot(v_kmh, rolling, color=COLORS["rolling"], linewidth=2,
+            label=f"rolling noise, Nord2000, N = {axles:g} axles")
+    ax.plot(v_kmh, engine, color=COLORS["engine"], linewidth=2,
+            label=f"engine noise at full throttle, TNM ({engine_noise_level():.1f} dB(A))")
+    ax.plot(v_kmh, total, color=COLORS["total"], linewidth=1.2, linestyle="--",
+            label="total (energetic sum)")
+    for v, text in ((v_cross, "rolling = engine\n{v:.1f} km/h"),
+                    (v_10db, "engine = rolling + 10 dB\n{v:.1f} km/h")):
+        if np.isfinite(v) and lo <= v <= hi:
+            ax.axvline(v, color="0.3", linestyle=":", linewidth=1.2)
+            right = v > lo + 0.75 * (hi - lo)  # near the right edge: write to the left
+            ax.annotate(text.format(v=v), (v, 0.97), xycoords=("data", "axes fraction"),
+                        xytext=(-4 if right else 4, 0), textcoords="offset points",
+                        fontsize="small", ha="right" if right else "left", va="top",
+                        color="0.2", bbox={"facecolor": "white", "edgecolor": "none",
+                                           "alpha": 0.8, "pad": 1.5})
+    ax.set_xlim(lo, hi)
+    _style(ax, "Vehicle speed [km/h]", _LWA_LABEL,
+           f"Rolling and full-throttle engine noise of a {axles:g}-axle truck",
+           legend_loc="lower right")
+    return _save(fig, path)
+
+
+def figure_grade_speed(path: str | Path, runs: Mapping[str, pd.DataFrame],
+                       title: str | None = None) -> Path:
+    """The paper's Figure 2: road grade and speed against distance for one or more runs.
+
+    The top panel is the grade of the first run as a step line (long constant grades labelled);
+    the bottom panel is the speed of every run.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write.
+    runs : mapping of str to pandas.DataFrame
+        Label → run, e.g. ``{"analytic": speed_profile(...), "SUMO plugin": trace}``; each has
+        columns ``chainage_m`` [m] and ``speed_kmh`` [km/h], and the first also ``grade_pct``
+        [%] (later runs' grades are not drawn: the road is the same).
+    title : str, optional
+        Figure title; default names the runs.
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    if not runs:
+        raise InputError("figure_grade_speed: expected at least one run")
+    runs = {label: _sorted(df, "chainage_m") if isinstance(df, pd.DataFrame) else df
+            for label, df in runs.items()}
+    for i, (label, df) in enumerate(runs.items()):
+        needed = ("chainage_m", "speed_kmh", "grade_pct") if i == 0 else ("chainage_m",
+                                                                            "speed_kmh")
+        _require(df, needed, f"figure_grade_speed, run {label!r}")
+
+    fig, (ax_grade, ax_speed) = _figure(2, 1, size=(8.0, 6.0), height_ratios=(1, 2))
+    first = next(iter(runs.values()))
+    _grade_panel(ax_grade, first["chainage_m"].to_numpy(float),
+                 first["grade_pct"].to_numpy(float))
+    styles = ("-", "--", "-.", ":")
+    for i, (label, df) in enumerate(runs.items()):
+        ax_speed.plot(df["chainage_m"], df["speed_kmh"], linestyle=styles[i % len(styles)],
+                      linewidth=2 if i == 0 else 1.5, color=RUN_COLORS[i % len(RUN_COLORS)],
+                      label=label)
+    ax_speed.set_ylim(bottom=0)
+    ax_speed.set_xlim(min(float(df["chainage_m"].min()) for df in runs.values()),
+                      max(float(df["chainage_m"].max()) for df in runs.values()))
+    _style(ax_grade, ylabel="Grade [%]",
+           title=title or f"Grade and speed along the road: {', '.join(runs)}", legend=False)
+    _style(ax_speed, _DISTANCE_LABEL, "Speed [km/h]")
+    return _save(fig, path)
+
+
+def figure_contributions(path: str | Path, df: pd.DataFrame, title: str | None = None) -> Path:
+    """The paper's Figure 3: rolling and engine noise per point source along the road.
+
+    Draws ``rolling_dBA``, ``engine_dBA`` and ``total_dBA`` against distance and shades the
+    stretches where engine noise exceeds rolling noise; the share of the route where the
+    engine dominates is given in the title.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write.
+    df : pandas.DataFrame
+        One row per point source: ``source_m`` or ``chainage_m`` [m], ``rolling_dBA`` and
+        ``engine_dBA`` [dB(A)], and optionally ``total_dBA`` [dB(A)] (computed as their
+        energetic sum if absent). Each point stands for the stretch up to the midpoints to its
+        neighbours.
+    title : str, optional
+        First title line; the engine-dominated share is added below it.
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    name = "figure_contributions"
+    _require(df, (), name)
+    x_col = _distance_column(df, name)
+    _require(df, (x_col, "rolling_dBA", "engine_dBA"), name)
+    df = _sorted(df, x_col)
+    x = df[x_col].to_numpy(float)
+    rolling = df["rolling_dBA"].to_numpy(float)
+    engine = df["engine_dBA"].to_numpy(float)
+    total = (df["total_dBA"].to_numpy(float) if "total_dBA" in df.columns
+             else energetic_sum(np.stack([rolling, engine]), axis=0))
+    engine_dominates = engine > rolling
+    length, fraction = _length_fraction(x, engine_dominates)
+
+    fig, (ax,) = _figure()
+    _shade(ax, _spans(x, engine_dominates), COLORS["engine_shade"],
+           "engine dominates (engine > rolling)")
+    ax.plot(x, total, color=COLORS["total"], linewidth=1.2, linestyle="--", label="total")
+    ax.plot(x, rolling, color=COLORS["rolling"], linewidth=2, label="rolling noise")
+    ax.plot(x, engine, color=COLORS["engine"], linewidth=2, label="engine noise")
+    ax.set_xlim(x[0], x[-1])
+    summary = f"engine dominates {fraction:.0%} of the route ({length:,.0f} m of " \
+              f"{x[-1] - x[0]:,.0f} m)"
+    _style(ax, _DISTANCE_LABEL, _LWA_LABEL,
+           f"{title or 'Rolling and engine noise per point source'}\n{summary}")
+    return _save(fig, path)
+
+
+def _aggregate_periods(df: pd.DataFrame, x_col: str) -> pd.DataFrame:
+    """Point sources over all periods: energetic mean of the means, max of the maxima.
+
+    Periods are weighted by their pass-bys (if a ``passbys`` column exists) so that the mean is
+    that of all pass-bys; the shares are energy-weighted (heavy energy / total energy). NaN
+    levels (periods without traffic) carry no weight.
+    """
+    level = df["mean_LWA_dBA"].to_numpy(float)
+    energy = np.where(np.isfinite(level), to_energy(np.nan_to_num(level, nan=-np.inf)), 0.0)
+    weight = df["passbys"].to_numpy(float) if "passbys" in df.columns else np.ones(len(df))
+    weight = np.where(np.isfinite(level) & np.isfinite(weight), weight, 0.0)
+    work = pd.DataFrame({
+        x_col: df[x_col].to_numpy(float),
+        "_w": weight, "_we": weight * energy,
+        "_heavy": weight * energy * df["heavy_energy_share"].to_numpy(float),
+        "_engine": weight * energy * df["engine_energy_share"].to_numpy(float),
+        "max_LWA_dBA": df["max_LWA_dBA"].to_numpy(float),
+        "passbys": df["passbys"].to_numpy(float) if "passbys" in df.columns else np.nan,
+    })
+    g = work.groupby(x_col, sort=True)
+    s = g[["_w", "_we", "_heavy", "_engine"]].sum(min_count=1)
+    out = pd.DataFrame(index=s.index)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out["mean_LWA_dBA"] = to_level(s["_we"] / s["_w"])
+        out["heavy_energy_share"] = s["_heavy"] / s["_we"]
+        out["engine_energy_share"] = s["_engine"] / s["_we"]
+    out["max_LWA_dBA"] = g["max_LWA_dBA"].max()
+    out["passbys"] = g["passbys"].sum(min_count=1)
+    out = out.replace([np.inf, -np.inf], np.nan)
+    return out.reset_index()
+
+
+def _profile_grade(profile: GradeProfile | pd.DataFrame | None, df: pd.DataFrame,
+                   x_col: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """(x [m], grade [%]) to draw under a map, from *profile* or a grade_pct column of *df*."""
+    if isinstance(profile, GradeProfile):
+        seg = profile.segments()
+        return (np.append(seg["start_m"].to_numpy(), seg["end_m"].iloc[-1]),
+                np.append(seg["grade_pct"].to_numpy(), seg["grade_pct"].iloc[-1]))
+    if isinstance(profile, pd.DataFrame):
+        _require(profile, ("chainage_m", "grade_pct"), "figure_point_source_map, profile")
+        p = _sorted(profile, "chainage_m")
+        return p["chainage_m"].to_numpy(float), p["grade_pct"].to_numpy(float)
+    if profile is not None:
+        raise InputError("figure_point_source_map: profile must be a GradeProfile or a "
+                         f"DataFrame with chainage_m, grade_pct; got {type(profile).__name__}")
+    if "grade_pct" in df.columns:
+        g = df.groupby(x_col, sort=True)["grade_pct"].mean()
+        return g.index.to_numpy(float), g.to_numpy(float)
+    return None
+
+
+def figure_point_source_map(path: str | Path, df: pd.DataFrame,
+                            profile: GradeProfile | pd.DataFrame | None = None,
+                            title: str | None = None, period_column: str | None = None) -> Path:
+    """Levels and energy shares of a traffic stream per point source along the road.
+
+    Top panel: the mean and maximum L_WA per point source (over all periods; each period's mean
+    drawn lightly when there are several). Middle panel: the share of sound energy from heavy
+    vehicles and from engines (0-1). Bottom panel (if a grade is known): the grade profile.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write.
+    df : pandas.DataFrame
+        One row per point source (and period): ``source_m`` [m], ``mean_LWA_dBA`` (energetic mean
+        over pass-bys) and ``max_LWA_dBA`` [dB(A)], ``heavy_energy_share`` and
+        ``engine_energy_share`` [-], ``passbys`` [-]; optionally ``grade_pct`` [%] and a period
+        column. With several rows per source the periods are combined: the energetic mean of the
+        means weighted by pass-bys, the maximum of the maxima, energy-weighted shares.
+    profile : GradeProfile or pandas.DataFrame, optional
+        Road grade to draw (a DataFrame needs ``chainage_m``, ``grade_pct``); default the
+        ``grade_pct`` column of *df* if present, else no grade panel.
+    title : str, optional
+        Figure title.
+    period_column : str, optional
+        Column naming the period of each row; default the first of ``period``, ``period_s``,
+        ``period_start_s``, ``begin_s``, ``interval`` present, else the order of the rows of
+        each source.
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    name = "figure_point_source_map"
+    needed = ("source_m", "mean_LWA_dBA", "max_LWA_dBA", "heavy_energy_share",
+              "engine_energy_share")
+    _require(df, needed, name)
+    if period_column is None:
+        period_column = next((c for c in _PERIOD_COLUMNS if c in df.columns), None)
+    elif period_column not in df.columns:
+        raise InputError(f"{name}: period column {period_column!r} not in the table")
+    periods = (df[period_column] if period_column
+               else df.groupby("source_m").cumcount().rename("period"))
+    n_periods = periods.nunique()
+    agg = _aggregate_periods(df, "source_m")
+    x = agg["source_m"].to_numpy(float)
+    grade = _profile_grade(profile, df, "source_m")
+
+    nrows = 3 if grade is not None else 2
+    fig, axes = _figure(nrows, 1, size=(8.0, 7.5 if grade is not None else 6.0),
+                        height_ratios=(2.2, 1.5, 1.0)[:nrows])
+    ax_lvl, ax_share = axes[0], axes[1]
+    if n_periods > 1:
+        for i, (_, part) in enumerate(df.groupby(periods.to_numpy(), sort=True)):
+            part = _sorted(part, "source_m")
+            ax_lvl.plot(part["source_m"], part["mean_LWA_dBA"], color="0.6", linewidth=0.6,
+                        alpha=0.6, label="mean per period" if i == 0 else None)
+    ax_lvl.plot(x, agg["max_LWA_dBA"], color=COLORS["max"], linewidth=1.5, label="maximum")
+    ax_lvl.plot(x, agg["mean_LWA_dBA"], color=COLORS["total"], linewidth=2,
+                label="energetic mean" + (" over all periods" if n_periods > 1 else ""))
+    if "passbys" in agg.columns and agg["passbys"].notna().any():
+        counts = agg["passbys"].dropna()
+        spread = (f"{counts.min():,.0f}" if counts.min() == counts.max()
+                  else f"{counts.min():,.0f}-{counts.max():,.0f}")
+        detail = f"{n_periods} period{'s' if n_periods > 1 else ''}, {spread} pass-bys per source"
+    else:
+        detail = f"{n_periods} period{'s' if n_periods > 1 else ''}"
+    _style(ax_lvl, ylabel=_LWA_LABEL.replace("Sound power level ", ""),
+           title=f"{title or 'Point-source sound power along the road'}\n({detail})")
+
+    ax_share.plot(x, agg["heavy_energy_share"], color=COLORS["heavy"], linewidth=1.8,
+                  label="heavy vehicles' share of energy")
+    ax_share.plot(x, agg["engine_energy_share"], color=COLORS["engine"], linewidth=1.8,
+                  label="engines' share of energy")
+    ax_share.set_ylim(-0.02, 1.02)
+    ax_share.yaxis.set_major_formatter(PercentFormatter(1.0))
+    _style(ax_share, ylabel="Energy share [%]")
+
+    if grade is not None:
+        _grade_panel(axes[2], *grade)
+        _style(axes[2], ylabel="Grade [%]", legend=False)
+    axes[-1].set_xlabel(_DISTANCE_LABEL)
+    if len(x) > 1:
+        ax_lvl.set_xlim(x[0], x[-1])
+    return _save(fig, path)
+
+
+def figure_comparison(path: str | Path, df: pd.DataFrame, title: str | None = None) -> Path:
+    """Plugin trucks against speed-limit (SUMO-driven) trucks, per point source.
+
+    Top panel: rolling and engine noise of both models along the road (plugin solid, speed-limit
+    dashed), with the stretches shaded where the plugin finds the engine dominant and the
+    speed-limit model does not. Bottom panel: the difference of the totals, plugin − speed limit.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write.
+    df : pandas.DataFrame
+        One row per point source: ``source_m`` [m]; ``rolling_dBA_plugin``,
+        ``engine_dBA_plugin``, ``rolling_dBA_sumo``, ``engine_dBA_sumo`` [dB(A)] (e.g. energetic
+        means over the trucks); optionally ``dominant_plugin``, ``dominant_sumo`` ("engine" or
+        "rolling", or booleans meaning engine-dominated; default engine > rolling).
+    title : str, optional
+        First title line; the length shaded is added below it.
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    name = "figure_comparison"
+    levels = ("rolling_dBA_plugin", "engine_dBA_plugin", "rolling_dBA_sumo", "engine_dBA_sumo")
+    _require(df, ("source_m", *levels), name)
+    df = _sorted(df, "source_m")
+    x = df["source_m"].to_numpy(float)
+    lv = {c: df[c].to_numpy(float) for c in levels}
+    engine_dominates = {}
+    for model in ("plugin", "sumo"):
+        column = f"dominant_{model}"
+        engine_dominates[model] = (_engine_dominant(df[column]) if column in df.columns
+                                   else lv[f"engine_dBA_{model}"] > lv[f"rolling_dBA_{model}"])
+    only_plugin = engine_dominates["plugin"] & ~engine_dominates["sumo"]
+    length, fraction = _length_fraction(x, only_plugin)
+    total = {m: energetic_sum(np.stack([lv[f"rolling_dBA_{m}"], lv[f"engine_dBA_{m}"]]), axis=0)
+             for m in ("plugin", "sumo")}
+
+    fig, (ax, ax_diff) = _figure(2, 1, size=(8.0, 7.0), height_ratios=(2.5, 1))
+    for a in (ax, ax_diff):
+        _shade(a, _spans(x, only_plugin), COLORS["difference_shade"],
+               "engine-dominated with the plugin only" if a is ax else None, alpha=0.2)
+    for source in ("rolling", "engine"):
+        ax.plot(x, lv[f"{source}_dBA_plugin"], color=COLORS[source], linewidth=2,
+                label=f"{source}, plugin (full-throttle dynamics)")
+        ax.plot(x, lv[f"{source}_dBA_sumo"], color=COLORS[source], linewidth=1.5,
+                linestyle="--", label=f"{source}, speed-limit (SUMO default)")
+    summary = (f"engine-dominated with the plugin only: {length:,.0f} m "
+               f"({fraction:.0%} of the route)")
+    _style(ax, ylabel=_LWA_LABEL,
+           title=f"{title or 'Plugin trucks vs speed-limit trucks'}\n{summary}",
+           legend_loc="outside")
+    ax_diff.axhline(0.0, color="0.4", linewidth=0.8)
+    ax_diff.plot(x, total["plugin"] - total["sumo"], color=COLORS["total"], linewidth=1.5)
+    _style(ax_diff, _DISTANCE_LABEL, "Total, plugin −\nspeed limit [dB]", legend=False)
+    if len(x) > 1:
+        ax.set_xlim(x[0], x[-1])
+    return _save(fig, path)
+
+
+def _crawl_column(results: pd.DataFrame) -> str:
+    if "crawl_kmh_max_grade" in results.columns:
+        return "crawl_kmh_max_grade"
+    for column in results.columns:
+        if str(column).startswith("crawl_kmh"):
+            return str(column)
+    raise InputError("figure_fleet: missing a crawl speed column (crawl_kmh_max_grade or "
+                     f"crawl_kmh_*); have {', '.join(map(str, results.columns)) or 'none'}")
+
+
+def figure_fleet(path: str | Path, results: pd.DataFrame, title: str | None = None,
+                 label_column: str | None = None) -> Path:
+    """A batch study: crawl speed and engine-dominated length against power-to-mass.
+
+    Left panel: crawl speed on the steepest grade [km/h]; right panel: length of road where the
+    engine dominates [m]; both against power-to-mass [kW/t], one colour and marker per number of
+    axles.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write.
+    results : pandas.DataFrame
+        One row per truck: ``kw_per_t`` [kW/t], ``crawl_kmh_max_grade`` (or another column
+        starting ``crawl_kmh``) [km/h], ``engine_dominated_m`` [m], ``axles`` [-].
+    title : str, optional
+        Figure title.
+    label_column : str, optional
+        Column whose values label the points (e.g. ``truck``); default no labels (trucks of
+        similar power-to-mass would overlap).
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    name = "figure_fleet"
+    crawl = _crawl_column(results)
+    _require(results, ("kw_per_t", crawl, "engine_dominated_m", "axles"), name)
+    if label_column is not None and label_column not in results.columns:
+        raise InputError(f"{name}: label column {label_column!r} not in the table")
+
+    fig, axes = _figure(1, 2, size=(10.0, 4.8), sharex=True)
+    markers = "osD^vP*Xh<>"
+    panels = ((axes[0], crawl, "Crawl speed on the steepest grade [km/h]"),
+              (axes[1], "engine_dominated_m", "Engine-dominated length [m]"))
+    for i, (axles, group) in enumerate(results.groupby("axles", sort=True)):
+        for ax, column, _ in panels:
+            ax.scatter(group["kw_per_t"], group[column], s=45, color=f"C{i}",
+                       marker=markers[i % len(markers)], edgecolor="black", linewidth=0.5,
+                       label=f"{axles:g} axles", zorder=3)
+            if label_column:
+                for _, row in group.iterrows():
+                    ax.annotate(str(row[label_column]), (row["kw_per_t"], row[column]),
+                                xytext=(4, 3), textcoords="offset points", fontsize="x-small")
+    for ax, _, ylabel in panels:
+        ax.set_ylim(bottom=0)
+        _style(ax, "Power-to-mass [kW/t]", ylabel, legend=False)
+    # one legend for both panels (the same markers), below them
+    _style(axes[0], legend_loc="outside")
+    fig.suptitle(title or f"Fleet study: {len(results)} trucks")
+    return _save(fig, path)

@@ -1,0 +1,266 @@
+"""Scenario files (TOML) → a validated, frozen :class:`Scenario`.
+
+Every problem ends as one :class:`~hvsumo.errors.InputError` line naming the file and the key.
+The schema is documented in the README ("Scenario files").
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from hvsumo.dynamics import TruckSpec
+from hvsumo.errors import InputError, near_match
+from hvsumo.fleet import PRESETS, preset
+
+#: Bundled scenarios, relative to the project root.
+SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+DEFAULT_SCENARIO = SCENARIO_DIR / "mount_ousley_single_truck.toml"
+
+#: SUMO vType attributes a [cars.*] table may set (SUMO's own names and units).
+CAR_VTYPE_ATTRIBUTES = frozenset({
+    "accel", "decel", "emergencyDecel", "sigma", "tau", "length", "minGap", "maxSpeed",
+    "speedFactor", "speedDev", "vClass", "color", "lcStrategic", "lcCooperative",
+    "lcSpeedGain", "lcKeepRight", "lcAssertive", "carFollowModel", "emissionClass", "width",
+    "mass", "desiredMaxSpeed",
+})
+
+_TRUCK_FIELDS = set(TruckSpec.__dataclass_fields__) - {"name"}
+
+
+@dataclass(frozen=True)
+class Flow:
+    """Departures of one vehicle type.
+
+    Exactly one of *number* (vehicles evenly spread over [begin_s, end_s)) and *vehs_per_hour*
+    (rate [1/h]; random exponential headways when *poisson*, else regular) is set.
+    """
+
+    vehicle: str
+    begin_s: float
+    end_s: float
+    depart_speed_kmh: float | str
+    depart_lane: str
+    number: int | None = None
+    vehs_per_hour: float | None = None
+    poisson: bool = False
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """What a run writes into its output folder."""
+
+    trace: str = "trace.parquet"
+    point_sources: str = "point_sources.parquet"
+    point_spacing_m: float = 10.0
+    period_s: float = 3600.0
+    bands: bool = False
+    figures: bool = True
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario; paths are absolute."""
+
+    path: Path
+    name: str
+    duration_s: float
+    step_s: float
+    seed: int
+    network: Path | None
+    profile: Path | None
+    lanes: int
+    speed_limit_kmh: float
+    trucks: dict[str, TruckSpec]
+    cars: dict[str, dict[str, Any]]
+    flows: tuple[Flow, ...]
+    output: OutputSpec
+    text: str = field(repr=False, default="")
+
+    @property
+    def vehicle_types(self) -> list[str]:
+        return [*self.trucks, *self.cars]
+
+    def with_truck(self, type_id: str, spec: TruckSpec) -> Scenario:
+        """A copy whose truck type *type_id* is *spec* (for fleet studies)."""
+        if type_id not in self.trucks:
+            raise InputError(f"truck_type '{type_id}' is not a [trucks] table of the scenario"
+                             f"{near_match(type_id, self.trucks)}", str(self.path))
+        return replace(self, trucks={**self.trucks, type_id: spec})
+
+
+class _Table:
+    """A TOML table being read: typed getters that name file and key, and a check for unknowns."""
+
+    def __init__(self, data: dict, where: str, source: str):
+        if not isinstance(data, dict):
+            raise InputError(f"[{where}]: expected a table, got {type(data).__name__}", source)
+        self.data, self.where, self.source, self.used = data, where, source, set()
+
+    def _err(self, key: str, message: str) -> InputError:
+        return InputError(f"{self.where}.{key}: {message}", self.source)
+
+    def get(self, key: str, kind: type | tuple, default: Any = ..., check=None, expect=""):
+        self.used.add(key)
+        if key not in self.data:
+            if default is ...:
+                raise self._err(key, f"missing; expected {expect or _kind_name(kind)}")
+            return default
+        value = self.data[key]
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        ok = isinstance(value, kinds) and not (isinstance(value, bool) and bool not in kinds)
+        if float in kinds and isinstance(value, int) and not isinstance(value, bool):
+            ok, value = True, value if int in kinds else float(value)
+        if not ok:
+            raise self._err(key, f"expected {expect or _kind_name(kind)}, got {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise self._err(key, f"expected a finite number, got {value!r}")
+        if check is not None and not check(value):
+            raise self._err(key, f"expected {expect}, got {value!r}")
+        return value
+
+    def finish(self, allowed: set[str] | None = None):
+        allowed = self.used if allowed is None else allowed | self.used
+        for key in self.data:
+            if key not in allowed:
+                raise self._err(key, f"unknown key{near_match(key, allowed)}")
+
+
+def _kind_name(kind) -> str:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    names = {str: "a string", int: "an integer", float: "a number", bool: "true or false",
+             dict: "a table", list: "an array"}
+    return " or ".join(names.get(k, k.__name__) for k in kinds)
+
+
+def _resolve(base: Path, value: str, what: str, source: str, key: str) -> Path:
+    path = (base / value).resolve()
+    if not path.is_file():
+        raise InputError(f"{key}: {what} '{value}' not found (looked for {path})", source)
+    return path
+
+
+def truck_from_table(table: dict, where: str, source: str) -> TruckSpec:
+    """A TruckSpec from ``preset = "..."`` plus any TruckSpec fields (a scenario or study table)."""
+    t = _Table(table, where, source)
+    name = t.get("preset", str, expect=f"a preset name: {', '.join(PRESETS)}")
+    overrides = {k: v for k, v in table.items() if k != "preset"}
+    for key in overrides:
+        if key not in _TRUCK_FIELDS:
+            raise t._err(key, f"unknown key{near_match(key, _TRUCK_FIELDS | {'preset'})}; "
+                         "expected preset or a TruckSpec field")
+    try:
+        return preset(name, **overrides)
+    except InputError as err:  # "unknown truck preset ..." or "<field>: expected ..."
+        prefix = f"{where}.preset: " if name not in PRESETS else f"{where}."
+        raise InputError(prefix + err.detail, source) from None
+
+
+def load_scenario(path: str | Path | None = None) -> Scenario:
+    """Read and validate a scenario file (default: the bundled single-truck Mount Ousley case)."""
+    path = Path(path or DEFAULT_SCENARIO).resolve()
+    source = str(path)
+    if not path.is_file():
+        raise InputError("scenario file not found", source)
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"TOML syntax error: {err}", source) from None
+    root = _Table(data, "", source)
+    root.finish({"scenario", "trucks", "cars", "flows", "output"})
+    base = path.parent
+
+    sc = _Table(data.get("scenario", {}), "scenario", source)
+    name = sc.get("name", str, default=path.stem)
+    duration = sc.get("duration_s", float, check=lambda v: v > 0, expect="a duration > 0 s")
+    step = sc.get("step_s", float, default=0.5, check=lambda v: 0 < v <= 10,
+                  expect="a step in (0, 10] s")
+    seed = sc.get("seed", int, default=42, check=lambda v: 0 <= v < 2**31,
+                  expect="an integer in [0, 2^31)")
+    network = sc.get("network", str, default=None)
+    profile = sc.get("profile", str, default=None)
+    if (network is None) == (profile is None):
+        raise InputError("scenario: expected exactly one of 'network' (a .net.xml) or "
+                         "'profile' (a grade-profile CSV)", source)
+    network_path = _resolve(base, network, "network", source, "scenario.network") if network \
+        else None
+    profile_path = _resolve(base, profile, "profile", source, "scenario.profile") if profile \
+        else None
+    lanes = sc.get("lanes", int, default=2, check=lambda v: 1 <= v <= 6, expect="1 to 6 lanes")
+    limit = sc.get("speed_limit_kmh", float, default=100.0, check=lambda v: 0 < v <= 200,
+                   expect="a speed in (0, 200] km/h")
+    sc.finish()
+
+    trucks_table = _Table(data.get("trucks", {}), "trucks", source)
+    trucks = {key: truck_from_table(value, f"trucks.{key}", source)
+              for key, value in trucks_table.data.items()}
+    cars_table = _Table(data.get("cars", {}), "cars", source)
+    cars = {}
+    for key, value in cars_table.data.items():
+        car = _Table(value, f"cars.{key}", source)
+        for attr in car.data:
+            car.get(attr, (str, float, int))
+        car.finish(CAR_VTYPE_ATTRIBUTES)
+        cars[key] = dict(car.data)
+    both = set(trucks) & set(cars)
+    if both:
+        raise InputError(f"vehicle type '{sorted(both)[0]}' is both a truck and a car", source)
+
+    flows_data = data.get("flows", [])
+    if not isinstance(flows_data, list) or not flows_data:
+        raise InputError("flows: expected at least one [[flows]] table", source)
+    flows = tuple(_flow(f, i, source, duration, [*trucks, *cars])
+                  for i, f in enumerate(flows_data))
+
+    out = _Table(data.get("output", {}), "output", source)
+    trace = out.get("trace", str, default="trace.parquet",
+                    check=lambda v: Path(v).suffix in (".parquet", ".csv"),
+                    expect="a file name ending in .parquet or .csv")
+    output = OutputSpec(
+        trace=trace,
+        point_sources=out.get("point_sources", str, default=f"point_sources{Path(trace).suffix}",
+                              check=lambda v: Path(v).suffix in (".parquet", ".csv"),
+                              expect="a file name ending in .parquet or .csv"),
+        point_spacing_m=out.get("point_spacing_m", float, default=10.0,
+                                check=lambda v: 0.5 <= v <= 1000, expect="in [0.5, 1000] m"),
+        period_s=out.get("period_s", float, default=3600.0, check=lambda v: v > 0,
+                         expect="a period > 0 s"),
+        bands=out.get("bands", bool, default=False),
+        figures=out.get("figures", bool, default=True),
+    )
+    out.finish()
+    return Scenario(path=path, name=name, duration_s=duration, step_s=step, seed=seed,
+                    network=network_path, profile=profile_path, lanes=lanes,
+                    speed_limit_kmh=limit, trucks=trucks, cars=cars, flows=flows,
+                    output=output, text=text)
+
+
+def _flow(data: dict, index: int, source: str, duration: float, types: list[str]) -> Flow:
+    f = _Table(data, f"flows[{index}]", source)
+    vehicle = f.get("vehicle", str, expect="a key of [trucks] or [cars]")
+    if vehicle not in types:
+        raise f._err("vehicle", f"unknown vehicle type '{vehicle}'{near_match(vehicle, types)}; "
+                     f"expected one of {', '.join(types) or '(none declared)'}")
+    begin = f.get("begin_s", float, default=0.0, check=lambda v: 0 <= v < duration,
+                  expect=f"a time in [0, duration_s = {duration:g}) s")
+    end = f.get("end_s", float, default=duration, check=lambda v: begin < v,
+                expect=f"a time after begin_s = {begin:g} s")
+    number = f.get("number", int, default=None, check=lambda v: v > 0, expect="an integer > 0")
+    rate = f.get("vehs_per_hour", float, default=None, check=lambda v: 0 < v <= 20000,
+                 expect="a rate in (0, 20000] veh/h")
+    if (number is None) == (rate is None):
+        raise InputError(f"flows[{index}]: expected exactly one of 'number' or 'vehs_per_hour'",
+                         source)
+    speed = f.get("depart_speed_kmh", (float, str), default="max",
+                  check=lambda v: v in ("max", "desired", "avg", "speedLimit", "random")
+                  if isinstance(v, str) else 0 <= v <= 200,
+                  expect="a speed in [0, 200] km/h or a SUMO departSpeed word like 'max'")
+    lane = f.get("depart_lane", (str, int), default="best")
+    poisson = f.get("poisson", bool, default=False)
+    f.finish()
+    return Flow(vehicle=vehicle, begin_s=begin, end_s=end, depart_speed_kmh=speed,
+                depart_lane=str(lane), number=number, vehs_per_hour=rate, poisson=poisson)

@@ -1,0 +1,127 @@
+"""Starting and stepping SUMO for a scenario: demand file, options, one simulation per process.
+
+libsumo runs SUMO inside this process, and only one simulation at a time (a second
+``libsumo.start`` silently replaces the first): parallel runs need one process each. The GUI path
+uses traci with sumo-gui.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from hvsumo.errors import SimulationError
+from hvsumo.scenario import Scenario
+
+#: SUMO vType defaults for plugin trucks (SUMO names). speedDev 0 for reproducible trucks.
+TRUCK_VTYPE = {"vClass": "trailer", "speedDev": "0", "speedFactor": "1", "sigma": "0",
+               "guiShape": "truck/semitrailer", "emissionClass": "HBEFA4/TT_AT_gt34-40t",
+               "color": "1,0.55,0"}
+#: SUMO vType defaults for cars.
+CAR_VTYPE = {"vClass": "passenger", "color": "0.6,0.8,1"}
+
+
+def sumo_binary(gui: bool = False) -> str:
+    """Path of the eclipse-sumo wheel's ``sumo`` (or ``sumo-gui``) binary."""
+    import sumo
+
+    name = "sumo-gui" if gui else "sumo"
+    path = Path(sumo.SUMO_HOME) / "bin" / name
+    if path.exists():
+        return str(path)
+    found = shutil.which(name)
+    if not found:
+        raise SimulationError(f"{name} not found in the eclipse-sumo package ({path})")
+    return found
+
+
+def sumo_version() -> str:
+    """The SUMO release of the eclipse-sumo wheel."""
+    from importlib.metadata import version
+
+    return version("eclipse-sumo")
+
+
+def write_demand(scenario: Scenario, route_edges: tuple[str, ...], path: Path,
+                 trucks_by_sumo: bool = False) -> Path:
+    """Write the scenario's vTypes, the one route and its flows as a SUMO route file.
+
+    A truck type becomes a vType with its length, ``mass``, ``maxSpeed`` and
+    ``<param key="axles">``; with *trucks_by_sumo* its SUMO defaults (accel, sigma) are kept, so
+    SUMO's own car-following drives it: the speed-limit model the paper warns about.
+    """
+    root = ET.Element("routes")
+    for type_id, spec in scenario.trucks.items():
+        attrs = {**TRUCK_VTYPE, "id": type_id, "length": f"{spec.length_m:g}",
+                 "mass": f"{spec.mass_kg:g}", "maxSpeed": f"{spec.max_speed:.6f}"}
+        if trucks_by_sumo:
+            attrs.pop("sigma")
+        vtype = ET.SubElement(root, "vType", attrs)
+        ET.SubElement(vtype, "param", key="axles", value=str(int(spec.axles)))
+        ET.SubElement(vtype, "param", key="hvsumo.controlled", value=str(not trucks_by_sumo))
+    for type_id, attributes in scenario.cars.items():
+        ET.SubElement(root, "vType", {**CAR_VTYPE, "id": type_id,
+                                      **{k: str(v) for k, v in attributes.items()}})
+    ET.SubElement(root, "route", id="main", edges=" ".join(route_edges))
+    for i, flow in enumerate(scenario.flows):
+        speed = flow.depart_speed_kmh
+        attrs = {"id": f"{flow.vehicle}.{i}", "type": flow.vehicle, "route": "main",
+                 "begin": f"{flow.begin_s:g}", "end": f"{flow.end_s:g}",
+                 "departSpeed": speed if isinstance(speed, str) else f"{speed / 3.6:.6f}",
+                 "departLane": flow.depart_lane}
+        if flow.number is not None:
+            attrs["number"] = str(flow.number)
+        elif flow.poisson:
+            attrs["period"] = f"exp({flow.vehs_per_hour / 3600.0:.9g})"
+        else:
+            attrs["vehsPerHour"] = f"{flow.vehs_per_hour:g}"
+        ET.SubElement(root, "flow", attrs)
+    ET.indent(root)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ET.ElementTree(root).write(path, encoding="unicode", xml_declaration=True)
+    return path
+
+
+def sumo_command(scenario: Scenario, net: Path, routes: Path, log: Path,
+                 gui: bool = False) -> list[str]:
+    """The SUMO command line of a run."""
+    return [
+        sumo_binary(gui), "-n", str(net), "-r", str(routes),
+        "--step-length", f"{scenario.step_s:g}", "--seed", str(scenario.seed),
+        "--end", f"{scenario.duration_s:g}", "--lefthand", "true",
+        "--collision.action", "warn", "--collision.check-junctions", "true",
+        "--no-step-log", "true", "--duration-log.disable", "true",
+        "--error-log", str(log),
+    ]
+
+
+def start(command: list[str], gui: bool = False):
+    """Start SUMO; return the API module (libsumo, or traci for the GUI).
+
+    Raises
+    ------
+    SimulationError
+        With SUMO's own message on one line when it refuses the network or demand.
+    """
+    if gui:
+        if not os.environ.get("DISPLAY") and os.name != "nt":
+            raise SimulationError("--gui needs a display (DISPLAY is not set)")
+        import traci as api
+    else:
+        import libsumo as api
+    try:
+        api.start(command)
+    except Exception as err:  # libsumo/traci raise their own exception types
+        raise SimulationError(_one_line(command, err)) from None
+    return api
+
+
+def _one_line(command: list[str], err: Exception) -> str:
+    log = Path(command[command.index("--error-log") + 1]) if "--error-log" in command else None
+    text = log.read_text() if log and log.exists() else ""
+    lines = [line.strip() for line in text.splitlines() if line.strip().startswith("Error")]
+    message = lines[0] if lines else str(err).strip().splitlines()[0] if str(err).strip() \
+        else type(err).__name__
+    return f"SUMO refused the run: {message}"

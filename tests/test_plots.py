@@ -1,0 +1,327 @@
+"""Figures of hvsumo.plots: each is written whole from small analytic data, readable as a PNG."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib.image as mpimg
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.figure import Figure
+
+from hvsumo import PRESETS, GradeProfile, InputError, crawl_speed, plots, preset, speed_profile
+from hvsumo.decibel import energetic_sum
+from hvsumo.emission import engine_noise_level, rolling_noise_level
+
+PROFILE_CSV = Path(__file__).resolve().parents[1] / "networks" / "mount_ousley" / "profile.csv"
+
+
+# ------------------------------------------------------------------------------------ fixtures
+
+
+@pytest.fixture(scope="module")
+def ousley() -> GradeProfile:
+    return GradeProfile.from_csv(PROFILE_CSV)
+
+
+@pytest.fixture(scope="module")
+def analytic(ousley) -> pd.DataFrame:
+    """The paper's truck up Mount Ousley from 100 km/h, every 10 m."""
+    return speed_profile(preset("b-double-9"), ousley, 100 / 3.6, step_m=10.0)
+
+
+def contributions(run: pd.DataFrame, axles: int = 9, distance: str = "chainage_m") -> pd.DataFrame:
+    rolling = rolling_noise_level(run["speed_kmh"].to_numpy() / 3.6, axles)
+    engine = np.full_like(rolling, engine_noise_level())
+    return pd.DataFrame({
+        distance: run["chainage_m"].to_numpy(),
+        "rolling_dBA": rolling, "engine_dBA": engine,
+        "total_dBA": energetic_sum(np.stack([rolling, engine]), axis=0),
+    })
+
+
+def point_sources(run: pd.DataFrame, periods: int = 2, every: int = 10) -> pd.DataFrame:
+    """A synthetic stream: the truck's levels plus 100-102 dB(A) of cars, per period."""
+    src = run.iloc[::every]
+    heavy_rolling = rolling_noise_level(src["speed_kmh"].to_numpy() / 3.6, 9)
+    heavy = energetic_sum(np.stack([heavy_rolling, np.full_like(heavy_rolling,
+                                                                engine_noise_level())]), axis=0)
+    rows = []
+    for p in range(periods):
+        cars = np.full_like(heavy, 100.0 + p)
+        total = energetic_sum(np.stack([heavy - 3, cars]), axis=0)
+        rows.append(pd.DataFrame({
+            "period": p, "source_m": src["chainage_m"].to_numpy(),
+            "mean_LWA_dBA": total, "max_LWA_dBA": heavy + 1,
+            "heavy_energy_share": 10 ** ((heavy - 3 - total) / 10),
+            "engine_energy_share": 10 ** ((engine_noise_level() - 3 - total) / 10),
+            "passbys": 10 + 5 * p,
+        }))
+    return pd.concat(rows, ignore_index=True)
+
+
+def comparison(run: pd.DataFrame, every: int = 10) -> pd.DataFrame:
+    src = run.iloc[::every]
+    v_plugin = src["speed_kmh"].to_numpy()
+    v_sumo = np.full_like(v_plugin, 100.0)
+    df = pd.DataFrame({
+        "source_m": src["chainage_m"].to_numpy(),
+        "rolling_dBA_plugin": rolling_noise_level(v_plugin / 3.6, 9),
+        "engine_dBA_plugin": engine_noise_level(),
+        "rolling_dBA_sumo": rolling_noise_level(v_sumo / 3.6, 9),
+        "engine_dBA_sumo": engine_noise_level() - 3.0,
+    })
+    for model in ("plugin", "sumo"):
+        df[f"dominant_{model}"] = np.where(df[f"engine_dBA_{model}"] > df[f"rolling_dBA_{model}"],
+                                           "engine", "rolling")
+    return df
+
+
+def fleet_results(ousley: GradeProfile) -> pd.DataFrame:
+    rows = []
+    for name, truck in PRESETS.items():
+        run = speed_profile(truck, ousley, 100 / 3.6, step_m=20.0)
+        c = contributions(run, truck.axles)
+        length, _ = plots._length_fraction(c["chainage_m"].to_numpy(),
+                                           (c["engine_dBA"] > c["rolling_dBA"]).to_numpy())
+        rows.append({"truck": name, "kw_per_t": truck.power_to_mass_kw_per_t,
+                     "axles": truck.axles, "engine_dominated_m": length,
+                     "crawl_kmh_max_grade": 3.6 * float(crawl_speed(truck, 0.086))})
+    return pd.DataFrame(rows)
+
+
+def assert_png(path: Path, returned: Path, min_width: int = 900, min_height: int = 500) -> None:
+    """*path* is a whole, sensible PNG, returned as is, and nothing else is in its folder."""
+    assert returned == path
+    assert path.is_file() and path.stat().st_size > 10_000
+    image = mpimg.imread(path)
+    height, width = image.shape[:2]
+    assert width >= min_width and height >= min_height
+    assert width <= 3000 and height <= 3000
+    assert image.std() > 0.01  # something was drawn
+    assert sorted(p.name for p in path.parent.iterdir()) == [path.name]  # no temp files
+
+
+# ------------------------------------------------------------------------------------- figures
+
+
+def test_levels_vs_speed(tmp_path):
+    path = tmp_path / "fig1.png"
+    assert_png(path, plots.figure_levels_vs_speed(path))
+
+
+def test_levels_vs_speed_other_axles_and_speeds(tmp_path):
+    path = tmp_path / "sub" / "fig1_4axles.png"  # the folder is created
+    assert_png(path, plots.figure_levels_vs_speed(path, axles=4, speeds_kmh=[20, 50, 80, 110]))
+    with pytest.raises(InputError, match="speeds_kmh"):
+        plots.figure_levels_vs_speed(tmp_path / "bad.png", speeds_kmh=[0, 50])
+
+
+def test_marked_speeds_are_the_papers():
+    """Rolling = engine near 73 km/h and engine 10 dB above below ~37 km/h, for 9 axles."""
+    v_cross = plots._rolling_equals_engine_minus(0.0, 9)
+    v_10db = plots._rolling_equals_engine_minus(10.0, 9)
+    assert 70 < v_cross < 76
+    assert 33 < v_10db < 40
+    assert rolling_noise_level(v_cross / 3.6, 9) == pytest.approx(engine_noise_level(), abs=0.01)
+    # more axles, louder rolling: the crossover moves to lower speeds
+    assert plots._rolling_equals_engine_minus(0.0, 14) < v_cross
+
+
+def test_grade_speed(tmp_path, analytic):
+    coarse = analytic.iloc[::5][["chainage_m", "speed_kmh"]]
+    limit = analytic.assign(speed_kmh=100.0)
+    path = tmp_path / "fig2.png"
+    runs = {"analytic": analytic, "SUMO plugin": coarse, "SUMO default": limit}
+    assert_png(path, plots.figure_grade_speed(path, runs))
+
+
+def test_grade_speed_needs_the_columns(tmp_path, analytic):
+    with pytest.raises(InputError, match="grade_pct"):
+        plots.figure_grade_speed(tmp_path / "x.png", {"a": analytic.drop(columns="grade_pct")})
+    with pytest.raises(InputError, match="at least one run"):
+        plots.figure_grade_speed(tmp_path / "x.png", {})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_contributions(tmp_path, analytic):
+    path = tmp_path / "fig3.png"
+    df = contributions(analytic)
+    assert_png(path, plots.figure_contributions(path, df, title="B-double, Mount Ousley"))
+
+
+def test_contributions_by_source_without_total(tmp_path, analytic):
+    df = contributions(analytic, distance="source_m").drop(columns="total_dBA")
+    path = tmp_path / "fig3b.png"
+    assert_png(path, plots.figure_contributions(path, df.iloc[::-1]))  # any row order
+
+
+def test_engine_dominated_share_on_mount_ousley(analytic):
+    """The paper: rolling noise dominates only the first ~1200 m of the 5 km climb."""
+    df = contributions(analytic)
+    x = df["chainage_m"].to_numpy()
+    engine = (df["engine_dBA"] > df["rolling_dBA"]).to_numpy()
+    spans = plots._spans(x, engine)
+    assert len(spans) == 1
+    start, width = spans[0]
+    assert 1000 < start < 1300 and start + width == pytest.approx(5000)
+    length, fraction = plots._length_fraction(x, engine)
+    assert length == pytest.approx(width)
+    assert fraction == pytest.approx(width / 5000)
+
+
+def test_spans_use_cells_between_midpoints():
+    x = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    mask = np.array([True, False, True, True, False])
+    assert plots._spans(x, mask) == [(0.0, 5.0), (15.0, 20.0)]
+    assert plots._length_fraction(x, mask) == (25.0, 25.0 / 40.0)
+    assert plots._spans(x, np.zeros(5, bool)) == []
+
+
+def test_point_source_map_periods_and_grade_column(tmp_path, analytic):
+    df = point_sources(analytic, periods=3)
+    df["grade_pct"] = np.tile(analytic["grade_pct"].to_numpy()[::10], 3)
+    path = tmp_path / "map.png"
+    assert_png(path, plots.figure_point_source_map(path, df))
+
+
+def test_point_source_map_one_period_with_profile(tmp_path, analytic, ousley):
+    df = point_sources(analytic, periods=1).drop(columns="period")
+    path = tmp_path / "map1.png"
+    assert_png(path, plots.figure_point_source_map(path, df, profile=ousley, title="One hour"))
+    path2 = tmp_path / "map2.png"
+    plots.figure_point_source_map(path2, df, profile=analytic[["chainage_m", "grade_pct"]])
+    assert mpimg.imread(path2).shape[0] > 500
+
+
+def test_point_source_map_without_grade_and_with_a_quiet_period(tmp_path, analytic):
+    df = point_sources(analytic, periods=2)
+    quiet = df["period"] == 1
+    df.loc[quiet, ["mean_LWA_dBA", "max_LWA_dBA", "heavy_energy_share",
+                   "engine_energy_share"]] = np.nan
+    df.loc[quiet, "passbys"] = 0
+    path = tmp_path / "map_quiet.png"
+    assert_png(path, plots.figure_point_source_map(path, df))
+
+
+def test_periods_combine_energetically_weighted_by_passbys():
+    df = pd.DataFrame({
+        "source_m": [0.0, 0.0, 50.0, 50.0], "period": [0, 1, 0, 1],
+        "mean_LWA_dBA": [100.0, 110.0, 105.0, np.nan],
+        "max_LWA_dBA": [104.0, 112.0, 106.0, np.nan],
+        "heavy_energy_share": [0.5, 1.0, 0.2, np.nan],
+        "engine_energy_share": [0.0, 0.5, 0.1, np.nan],
+        "passbys": [1, 3, 2, 0],
+    })
+    agg = plots._aggregate_periods(df, "source_m").set_index("source_m")
+    e1, e2 = 1e10, 1e11
+    assert agg.loc[0.0, "mean_LWA_dBA"] == pytest.approx(10 * np.log10((e1 + 3 * e2) / 4))
+    assert agg.loc[0.0, "max_LWA_dBA"] == 112.0
+    assert agg.loc[0.0, "heavy_energy_share"] == pytest.approx((0.5 * e1 + 3 * e2) / (e1 + 3 * e2))
+    assert agg.loc[0.0, "engine_energy_share"] == pytest.approx(1.5 * e2 / (e1 + 3 * e2))
+    assert agg.loc[0.0, "passbys"] == 4
+    # the quiet period carries no weight
+    assert agg.loc[50.0, "mean_LWA_dBA"] == pytest.approx(105.0)
+    assert agg.loc[50.0, "heavy_energy_share"] == pytest.approx(0.2)
+
+
+def test_point_source_map_needs_the_columns(tmp_path, analytic):
+    df = point_sources(analytic).drop(columns="engine_energy_share")
+    with pytest.raises(InputError, match="engine_energy_share"):
+        plots.figure_point_source_map(tmp_path / "x.png", df)
+    with pytest.raises(InputError, match="no rows"):
+        plots.figure_point_source_map(tmp_path / "x.png", point_sources(analytic).iloc[:0])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_comparison(tmp_path, analytic):
+    path = tmp_path / "compare.png"
+    assert_png(path, plots.figure_comparison(path, comparison(analytic)))
+
+
+def test_comparison_with_boolean_or_no_dominant_columns(tmp_path, analytic):
+    df = comparison(analytic)
+    boolean = df.assign(dominant_plugin=df["dominant_plugin"].eq("engine"),
+                        dominant_sumo=df["dominant_sumo"].eq("engine"))
+    path = tmp_path / "bool" / "compare.png"
+    assert_png(path, plots.figure_comparison(path, boolean, title="Mount Ousley"))
+    path = tmp_path / "none" / "compare.png"
+    assert_png(path, plots.figure_comparison(path, df.drop(columns=["dominant_plugin",
+                                                                     "dominant_sumo"])))
+    labels = df["dominant_plugin"].str.upper()
+    np.testing.assert_array_equal(plots._engine_dominant(labels), boolean["dominant_plugin"])
+
+
+def test_fleet(tmp_path, ousley):
+    results = fleet_results(ousley)
+    path = tmp_path / "fleet.png"
+    assert_png(path, plots.figure_fleet(path, results))
+    labelled = tmp_path / "labelled" / "fleet.png"
+    assert_png(labelled, plots.figure_fleet(labelled, results, title="Presets",
+                                            label_column="truck"))
+
+
+def test_fleet_accepts_another_crawl_column_and_rejects_a_missing_one(tmp_path, ousley):
+    results = fleet_results(ousley).rename(columns={"crawl_kmh_max_grade": "crawl_kmh_8.6pct"})
+    path = tmp_path / "fleet.png"
+    assert_png(path, plots.figure_fleet(path, results))
+    with pytest.raises(InputError, match="crawl"):
+        plots.figure_fleet(tmp_path / "x.png", results.drop(columns="crawl_kmh_8.6pct"))
+    with pytest.raises(InputError, match="axles"):
+        plots.figure_fleet(tmp_path / "x.png", fleet_results(ousley).drop(columns="axles"))
+
+
+# ------------------------------------------------------------------------- atomicity, headless
+
+
+def test_save_into_a_folder_that_is_a_file_leaves_nothing(tmp_path):
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("I am a file")
+    with pytest.raises(OSError):
+        plots.figure_levels_vs_speed(blocker / "fig1.png")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["not_a_folder"]
+    assert blocker.read_text() == "I am a file"
+
+
+def test_failing_render_leaves_no_partial_file_and_keeps_the_old_one(tmp_path, monkeypatch,
+                                                                      analytic):
+    path = tmp_path / "fig3.png"
+    path.write_bytes(b"old figure")
+
+    def broken_savefig(self, fname, **kwargs):
+        Path(fname).write_bytes(b"\x89PNG half a figure")
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(Figure, "savefig", broken_savefig)
+    with pytest.raises(RuntimeError, match="disk full"):
+        plots.figure_contributions(path, contributions(analytic))
+    with pytest.raises(RuntimeError, match="disk full"):
+        plots.figure_contributions(tmp_path / "new.png", contributions(analytic))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig3.png"]
+    assert path.read_bytes() == b"old figure"
+
+
+def test_figure_replaces_an_old_one_with_normal_permissions(tmp_path):
+    path = tmp_path / "fig1.png"
+    path.write_bytes(b"old figure")
+    old_umask = os.umask(0o022)
+    try:
+        plots.figure_levels_vs_speed(path)
+    finally:
+        os.umask(old_umask)
+    assert path.read_bytes()[:4] == b"\x89PNG"
+    assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_no_pyplot_and_works_in_a_fresh_headless_process(tmp_path):
+    """The module never touches pyplot's global state (safe in worker processes)."""
+    out = tmp_path / "fig1.png"
+    code = ("import sys; import hvsumo.plots as p; p.figure_levels_vs_speed(sys.argv[1]); "
+            "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot was imported'")
+    env = {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "DISPLAY")}
+    subprocess.run([sys.executable, "-c", code, str(out)], check=True, env=env, timeout=120)
+    assert mpimg.imread(out).shape[1] >= 900
