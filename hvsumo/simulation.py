@@ -90,7 +90,7 @@ def sumo_command(scenario: Scenario, net: Path, routes: Path, log: Path,
     return [
         sumo_binary(gui), "-n", str(net), "-r", str(routes),
         "--step-length", f"{scenario.step_s:g}", "--seed", str(scenario.seed),
-        "--end", f"{scenario.duration_s:g}", "--lefthand", "true",
+        "--end", f"{scenario.duration_s:g}",
         "--collision.action", "warn", "--collision.check-junctions", "true",
         "--no-step-log", "true", "--duration-log.disable", "true",
         "--error-log", str(log),

@@ -1,0 +1,347 @@
+"""A vehicle's emission along the road as incoherent point sources, streamed step by step.
+
+As in the paper, the road is represented by point sources every ``spacing_m`` of chainage; source
+i sits at ``source_m = (i + 0.5) · spacing_m``, i = 0 … floor(length_m / spacing_m) − 1
+(:func:`source_positions`).
+
+* :class:`PointSourceCrossings` turns the per-step vehicle samples into one row per vehicle and
+  source it passes, with its values interpolated linearly in chainage at the source;
+* :class:`PointSourceMap` accumulates those rows into per-source, per-period statistics
+  (pass-bys, energetic mean and maximum L_WA, heavy-vehicle and engine shares of the energy) in
+  arrays of n_periods × n_sources, whatever the number of vehicles.
+
+Typical use, one step at a time::
+
+    rows = crossings.update(t, ids, types, chainage, {"speed_kmh": v, ...})
+    if rows is not None:
+        rows["heavy"] = rows["vehicle_type"].isin(heavy_types)
+        source_map.add(rows)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike
+
+from hvsumo.decibel import to_energy, to_level
+from hvsumo.errors import InputError
+
+#: Values interpolated at each crossed source by default.
+DEFAULT_VALUE_COLUMNS = ("speed_kmh", "grade_pct", "rolling_dBA", "engine_dBA", "total_dBA")
+
+#: Columns :meth:`PointSourceMap.add` needs.
+MAP_INPUT_COLUMNS = ("heavy", "time_s", "source_m", "speed_kmh", "rolling_dBA", "engine_dBA",
+                     "total_dBA")
+
+#: Relative tolerance on length_m / spacing_m when counting sources [-], so that e.g.
+#: 0.3 m / 0.1 m gives 3 sources despite rounding.
+_COUNT_TOLERANCE = 1e-9
+
+
+def source_positions(spacing_m: float, length_m: float) -> np.ndarray:
+    """Chainages of the point sources, (i + 0.5) · spacing_m for the whole spacings in length_m.
+
+    Parameters
+    ----------
+    spacing_m : float
+        Distance between point sources [m], > 0.
+    length_m : float
+        Length of road they cover [m], ≥ spacing_m.
+
+    Returns
+    -------
+    numpy.ndarray
+        Source chainages [m], increasing, shape (floor(length_m / spacing_m),).
+
+    Raises
+    ------
+    InputError
+        If spacing_m is not a positive number or length_m holds no whole spacing.
+    """
+    spacing, length = float(spacing_m), float(length_m)
+    if not np.isfinite(spacing) or spacing <= 0:
+        raise InputError(f"point_spacing_m {spacing_m!r}; expected a positive distance [m]")
+    if not np.isfinite(length):
+        raise InputError(f"road length {length_m!r} m; expected a finite distance [m]")
+    n = int(np.floor(length / spacing * (1 + _COUNT_TOLERANCE)))
+    if n < 1:
+        raise InputError(f"point_spacing_m {spacing:g} m is longer than the road "
+                         f"({length:g} m); expected at most the road length")
+    return (np.arange(n) + 0.5) * spacing
+
+
+class PointSourceCrossings:
+    """Per vehicle, the values at each point source it passes, from per-step samples.
+
+    Parameters
+    ----------
+    spacing_m : float
+        Distance between point sources [m].
+    length_m : float
+        Length of road covered by sources [m].
+    value_columns : sequence of str
+        Per-vehicle values to interpolate at the sources (units as in their names).
+
+    Notes
+    -----
+    Between a vehicle's previous sample (chainage c0, time t0) and its current one (c1, t1), it
+    crosses the sources with c0 < source_m ≤ c1: a sample exactly on a source counts for the step
+    that arrives there, so each source is crossed once. Every value and the time are linearly
+    interpolated in chainage, w = (source_m − c0) / (c1 − c0). Only forward motion crosses.
+
+    A vehicle that is absent from a step has left: its state is dropped, and if its id comes back
+    its first sample starts afresh. Sources before a vehicle's first sample (it departs at
+    chainage = its length, or enters mid-way) get no row from it; nothing is extrapolated, and
+    :meth:`finish` emits nothing. State is one sample per active vehicle.
+    """
+
+    def __init__(self, spacing_m: float, length_m: float,
+                 value_columns: Sequence[str] = DEFAULT_VALUE_COLUMNS):
+        self.source_m = source_positions(spacing_m, length_m)
+        self.value_columns = tuple(value_columns)
+        self._dominant = {"engine_dBA", "rolling_dBA"} <= set(self.value_columns)
+        self._reset()
+
+    def _reset(self) -> None:
+        self._ids: pd.Index | None = None
+        self._chainage = np.empty(0)
+        self._values = np.empty((0, len(self.value_columns)))
+        self._time_s: float | None = None
+
+    @property
+    def n_active(self) -> int:
+        """Vehicles whose previous sample is held [-]."""
+        return 0 if self._ids is None else len(self._ids)
+
+    def update(self, time_s: float, vehicle_id: ArrayLike, vehicle_type: ArrayLike,
+               chainage_m: ArrayLike, values: Mapping[str, ArrayLike]) -> pd.DataFrame | None:
+        """Take one step's samples; return the rows of the sources crossed since the last step.
+
+        Parameters
+        ----------
+        time_s : float
+            Simulation time of the samples [s], increasing from call to call.
+        vehicle_id, vehicle_type : array_like of str, shape (n,)
+            The vehicles in the network this step, unique ids.
+        chainage_m : array_like, shape (n,)
+            Their chainage along the route [m], finite.
+        values : dict of str to array_like
+            At least :attr:`value_columns`, each of shape (n,); other keys are ignored.
+
+        Returns
+        -------
+        pandas.DataFrame or None
+            One row per (vehicle, crossed source): ``time_s`` [s] (interpolated), ``vehicle_id``,
+            ``vehicle_type``, ``source_m`` [m], every value column (interpolated), and
+            ``dominant`` (``"engine"`` where engine_dBA > rolling_dBA, else ``"rolling"``; only
+            when both are value columns). Rows are by vehicle, then increasing source_m.
+            None when no source was crossed.
+
+        Raises
+        ------
+        ValueError
+            For a time not after the previous step's, duplicate ids, mismatched lengths, missing
+            value columns or a non-finite chainage.
+        """
+        time_s = float(time_s)
+        if self._time_s is not None and not time_s > self._time_s:
+            raise ValueError(f"time_s {time_s:g} s does not follow the previous step's "
+                             f"{self._time_s:g} s")
+        ids = pd.Index(np.asarray(vehicle_id).astype(str), copy=False)
+        types = np.asarray(vehicle_type)
+        chainage = np.array(chainage_m, dtype=float)
+        n = len(ids)
+        missing = [c for c in self.value_columns if c not in values]
+        if missing:
+            raise ValueError(f"values missing: {', '.join(missing)}")
+        vals = np.empty((n, len(self.value_columns)))
+        for j, c in enumerate(self.value_columns):
+            vals[:, j] = np.asarray(values[c], dtype=float)
+        if types.shape != (n,) or chainage.shape != (n,):
+            raise ValueError(f"vehicle_type shape {types.shape}, chainage_m shape "
+                             f"{chainage.shape}; expected ({n},) like vehicle_id")
+        if not ids.is_unique:
+            raise ValueError(f"duplicate vehicle ids at time_s {time_s:g} s")
+        if not np.isfinite(chainage).all():
+            raise ValueError(f"non-finite chainage_m at time_s {time_s:g} s")
+
+        rows = None
+        if self._ids is not None and n:
+            rows = self._crossings(time_s, ids, types, chainage, vals)
+        self._ids, self._chainage, self._values, self._time_s = ids, chainage, vals, time_s
+        return rows
+
+    def _crossings(self, time_s: float, ids: pd.Index, types: np.ndarray, chainage: np.ndarray,
+                   vals: np.ndarray) -> pd.DataFrame | None:
+        prev = self._ids.get_indexer(ids)            # the id → previous-slot lookup, in C
+        cur = np.flatnonzero(prev >= 0)
+        prev = prev[cur]
+        c0, c1 = self._chainage[prev], chainage[cur]
+        first = np.searchsorted(self.source_m, c0, side="right")   # first source > c0
+        stop = np.searchsorted(self.source_m, c1, side="right")    # first source > c1
+        counts = np.maximum(stop - first, 0)
+        total = int(counts.sum())
+        if total == 0:
+            return None
+        # expand each vehicle to its crossed sources: k = first, first + 1, …, stop − 1
+        owner = np.repeat(np.arange(len(cur)), counts)
+        offset = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+        source_m = self.source_m[first[owner] + offset]
+        c0, c1 = c0[owner], c1[owner]
+        w = (source_m - c0) / (c1 - c0)
+        v0, v1 = self._values[prev[owner]], vals[cur[owner]]
+        v = v0 + w[:, None] * (v1 - v0)
+        out = {"time_s": self._time_s + w * (time_s - self._time_s),
+               "vehicle_id": ids.to_numpy()[cur[owner]],
+               "vehicle_type": types[cur[owner]],
+               "source_m": source_m}
+        out.update({c: v[:, j] for j, c in enumerate(self.value_columns)})
+        if self._dominant:
+            engine = v[:, self.value_columns.index("engine_dBA")]
+            rolling = v[:, self.value_columns.index("rolling_dBA")]
+            out["dominant"] = np.where(engine > rolling, "engine", "rolling")
+        return pd.DataFrame(out)
+
+    def finish(self) -> None:
+        """End of the run: drop all state; nothing is extrapolated, so no rows are returned."""
+        self._reset()
+
+
+class PointSourceMap:
+    """Per point source and period, statistics of the pass-bys fed as crossing rows.
+
+    Parameters
+    ----------
+    spacing_m : float
+        Distance between point sources [m] (as for :class:`PointSourceCrossings`).
+    length_m : float
+        Length of road covered by sources [m].
+    period_s : float
+        Length of the aggregation periods [s]; period p covers [p · period_s, (p+1) · period_s).
+
+    Notes
+    -----
+    Sums of energies 10^(L/10) are accumulated in arrays of n_periods × n_sources, grown as later
+    periods appear; memory does not depend on the number of pass-bys.
+    """
+
+    def __init__(self, spacing_m: float, length_m: float, period_s: float):
+        self.spacing_m = float(spacing_m)
+        self.source_m = source_positions(spacing_m, length_m)
+        period = float(period_s)
+        if not np.isfinite(period) or period <= 0:
+            raise InputError(f"period_s {period_s!r}; expected a positive duration [s]")
+        self.period_s = period
+        self._n_periods = 0
+        self._sums = {name: np.zeros((0, len(self.source_m)))
+                      for name in ("passbys", "e_total", "e_heavy", "e_engine", "e_rolling",
+                                   "heavy_passbys", "heavy_speed")}
+        self._max = np.full((0, len(self.source_m)), -np.inf)
+
+    @property
+    def n_periods(self) -> int:
+        """Periods up to the latest pass-by [-]."""
+        return self._n_periods
+
+    def _grow(self, n_periods: int) -> None:
+        if n_periods <= self._sums["passbys"].shape[0]:
+            self._n_periods = max(self._n_periods, n_periods)
+            return
+        rows = max(n_periods, 2 * self._sums["passbys"].shape[0])
+        pad = ((0, rows - self._sums["passbys"].shape[0]), (0, 0))
+        self._sums = {k: np.pad(a, pad) for k, a in self._sums.items()}
+        self._max = np.pad(self._max, pad, constant_values=-np.inf)
+        self._n_periods = n_periods
+
+    def add(self, rows: pd.DataFrame | None) -> None:
+        """Accumulate crossing rows (``None`` or empty: nothing to add).
+
+        Parameters
+        ----------
+        rows : pandas.DataFrame or None
+            Columns :data:`MAP_INPUT_COLUMNS`: ``heavy`` (bool, given by the caller),
+            ``time_s`` [s] ≥ 0, ``source_m`` [m] on the source grid, ``speed_kmh`` [km/h],
+            ``rolling_dBA``, ``engine_dBA``, ``total_dBA`` [dB(A)].
+
+        Raises
+        ------
+        ValueError
+            For missing columns, a non-bool ``heavy``, a negative or non-finite time, or a
+            source_m that is not one of :attr:`source_m`.
+        """
+        if rows is None or len(rows) == 0:
+            return
+        missing = [c for c in MAP_INPUT_COLUMNS if c not in rows]
+        if missing:
+            raise ValueError(f"point-source rows miss columns: {', '.join(missing)}")
+        heavy = rows["heavy"].to_numpy()
+        if heavy.dtype != np.bool_:
+            raise ValueError(f"column 'heavy' has dtype {heavy.dtype}; expected bool")
+        t = rows["time_s"].to_numpy(float)
+        if not (np.isfinite(t).all() and (t >= 0).all()):
+            raise ValueError("time_s must be finite and ≥ 0 s")
+        period = np.floor(t / self.period_s).astype(np.int64)
+        s = rows["source_m"].to_numpy(float)
+        source = np.rint(s / self.spacing_m - 0.5).astype(np.int64)
+        ok = (source >= 0) & (source < len(self.source_m))
+        ok[ok] = np.abs(self.source_m[source[ok]] - s[ok]) <= 1e-6 * self.spacing_m
+        if not ok.all():
+            raise ValueError(f"source_m {s[~ok][0]:g} m is not a point source "
+                             f"((i + 0.5) · {self.spacing_m:g} m within the road)")
+        self._grow(int(period.max()) + 1)
+
+        e_total = to_energy(rows["total_dBA"].to_numpy(float))
+        at = (period, source)
+        np.add.at(self._sums["passbys"], at, 1.0)
+        np.add.at(self._sums["e_total"], at, e_total)
+        np.add.at(self._sums["e_heavy"], at, np.where(heavy, e_total, 0.0))
+        np.add.at(self._sums["e_engine"], at, to_energy(rows["engine_dBA"].to_numpy(float)))
+        np.add.at(self._sums["e_rolling"], at, to_energy(rows["rolling_dBA"].to_numpy(float)))
+        np.add.at(self._sums["heavy_passbys"], at, heavy.astype(float))
+        np.add.at(self._sums["heavy_speed"], at,
+                  np.where(heavy, rows["speed_kmh"].to_numpy(float), 0.0))
+        np.maximum.at(self._max, at, rows["total_dBA"].to_numpy(float))
+
+    def to_frame(self) -> pd.DataFrame:
+        """The statistics, one row per (period, source) with at least one pass-by.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Sorted by period then source_m, columns: ``period`` (index p), ``period_start_s``
+            [s], ``source_m`` [m], ``passbys`` [-], ``mean_LWA_dBA`` (energetic mean of
+            total_dBA over the pass-bys) and ``max_LWA_dBA`` [dB(A)], ``heavy_energy_share``
+            (heavy vehicles' share of Σ 10^(total/10)) and ``engine_energy_share``
+            (Σ 10^(engine/10) over Σ 10^(rolling/10) + 10^(engine/10)) [0..1],
+            ``heavy_passbys`` [-] and ``heavy_mean_speed_kmh`` (arithmetic mean over heavy
+            pass-bys) [km/h], 0 where ``heavy_passbys`` is 0. Periods and sources without
+            pass-bys have no row; no value is NaN.
+        """
+        sums = {k: a[:self._n_periods] for k, a in self._sums.items()}
+        period, source = np.nonzero(sums["passbys"] > 0)
+        at = (period, source)
+        n = sums["passbys"][at]
+        e_total = sums["e_total"][at]
+        e_parts = sums["e_engine"][at] + sums["e_rolling"][at]
+        n_heavy = sums["heavy_passbys"][at]
+        heavy_speed = sums["heavy_speed"][at] / np.maximum(n_heavy, 1)
+        return pd.DataFrame({
+            "period": period,
+            "period_start_s": period * self.period_s,
+            "source_m": self.source_m[source],
+            "passbys": n.astype(np.int64),
+            "mean_LWA_dBA": to_level(e_total / n),
+            "max_LWA_dBA": self._max[:self._n_periods][at],
+            "heavy_energy_share": _share(sums["e_heavy"][at], e_total),
+            "engine_energy_share": _share(sums["e_engine"][at], e_parts),
+            "heavy_passbys": n_heavy.astype(np.int64),
+            "heavy_mean_speed_kmh": heavy_speed,
+        })
+
+
+def _share(part: np.ndarray, whole: np.ndarray) -> np.ndarray:
+    """part / whole, 0 where whole is 0 (all levels −∞)."""
+    return np.divide(part, whole, out=np.zeros_like(part), where=whole > 0)
