@@ -76,10 +76,10 @@ def _profile(args) -> int:
 def _run(args) -> int:
     from dataclasses import replace
 
-    from hvsumo.run import run_scenario
     from hvsumo.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    from hvsumo.run import run_scenario  # after validation: it loads SUMO
     if args.bands:
         scenario = replace(scenario, output=replace(scenario.output, bands=True))
     result = run_scenario(scenario, args.out, trucks=args.trucks, gui=args.gui,
@@ -128,6 +128,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="add third-octave band levels to the trace")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
+
+    from hvsumo.network import add_build_network_arguments, build_network_command
+
+    p = sub.add_parser("build-network", help="build a SUMO network with slopes from a profile")
+    add_build_network_arguments(p)
+    p.set_defaults(func=build_network_command)
     return parser
 
 

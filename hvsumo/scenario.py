@@ -202,9 +202,9 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     cars = {}
     for key, value in cars_table.data.items():
         car = _Table(value, f"cars.{key}", source)
+        car.finish(set(CAR_VTYPE_ATTRIBUTES))
         for attr in car.data:
             car.get(attr, (str, float, int))
-        car.finish(CAR_VTYPE_ATTRIBUTES)
         cars[key] = dict(car.data)
     both = set(trucks) & set(cars)
     if both:

@@ -17,7 +17,7 @@ from hvsumo.scenario import Scenario
 
 #: SUMO vType defaults for plugin trucks (SUMO names). speedDev 0 for reproducible trucks.
 TRUCK_VTYPE = {"vClass": "trailer", "speedDev": "0", "speedFactor": "1", "sigma": "0",
-               "guiShape": "truck/semitrailer", "emissionClass": "HBEFA4/TT_AT_gt34-40t",
+               "guiShape": "truck/semitrailer",
                "color": "1,0.55,0"}
 #: SUMO vType defaults for cars.
 CAR_VTYPE = {"vClass": "passenger", "color": "0.6,0.8,1"}

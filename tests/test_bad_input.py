@@ -1,0 +1,126 @@
+"""Every bad input ends in one line naming the file and key, exit status 2, no traceback.
+
+Each case writes a broken scenario or profile and runs the CLI in-process (``hvsumo.cli.main``),
+checking the exit status and that the one-line message names what was wrong.
+"""
+
+from pathlib import Path
+
+import pytest
+
+from hvsumo.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+NET = (ROOT / "networks" / "mount_ousley" / "mount_ousley.net.xml").as_posix()
+
+GOOD = f"""
+[scenario]
+name = "test"
+network = "{NET}"
+duration_s = 60
+step_s = 0.5
+seed = 1
+[trucks.bdouble]
+preset = "b-double-9"
+[cars.car]
+[[flows]]
+vehicle = "bdouble"
+number = 1
+depart_speed_kmh = 100
+"""
+
+
+def _edit(old: str, new: str) -> str:
+    assert old in GOOD
+    return GOOD.replace(old, new, 1)
+
+
+SCENARIO_CASES = {
+    "toml syntax": (_edit('name = "test"', 'name = "test'), "TOML syntax error"),
+    "unknown top-level table": (GOOD + "[outputs]\n", "unknown key (did you mean 'output'?)"),
+    "unknown scenario key": (_edit("seed = 1", "sed = 1"),
+                             "scenario.sed: unknown key (did you mean 'seed'?)"),
+    "duration wrong type": (_edit("duration_s = 60", 'duration_s = "60"'),
+                            "scenario.duration_s: expected a duration > 0 s"),
+    "duration zero": (_edit("duration_s = 60", "duration_s = 0"),
+                      "scenario.duration_s: expected a duration > 0 s"),
+    "step negative": (_edit("step_s = 0.5", "step_s = -1"), "scenario.step_s: expected a step"),
+    "seed float": (_edit("seed = 1", "seed = 1.5"), "scenario.seed: expected an integer"),
+    "missing network file": (_edit(NET, "nowhere.net.xml"), "scenario.network: network"),
+    "network and profile": (_edit("seed = 1", 'seed = 1\nprofile = "p.csv"'),
+                            "exactly one of 'network'"),
+    "unknown preset": (_edit('preset = "b-double-9"', 'preset = "b-dubble-9"'),
+                       "trucks.bdouble.preset: unknown truck preset 'b-dubble-9' "
+                       "(did you mean 'b-double-9'?)"),
+    "unknown truck field": (_edit('preset = "b-double-9"', 'preset = "b-double-9"\nmas_kg = 1'),
+                            "trucks.bdouble.mas_kg: unknown key (did you mean 'mass_kg'?)"),
+    "non-physical mass": (_edit('preset = "b-double-9"', 'preset = "b-double-9"\nmass_kg = -5'),
+                          "trucks.bdouble.mass_kg: expected > 0, got -5"),
+    "efficiency above one": (_edit('preset = "b-double-9"',
+                                   'preset = "b-double-9"\nefficiency = 1.5'),
+                             "trucks.bdouble.efficiency: expected in (0, 1]"),
+    "one axle": (_edit('preset = "b-double-9"', 'preset = "b-double-9"\naxles = 1'),
+                 "trucks.bdouble.axles: expected a whole number ≥ 2"),
+    "negative drag": (_edit('preset = "b-double-9"', 'preset = "b-double-9"\ndrag_area_m2 = -1'),
+                      "trucks.bdouble.drag_area_m2: expected ≥ 0"),
+    "unknown car attribute": (_edit("[cars.car]", "[cars.car]\nspeedfactor = 1.1"),
+                              "cars.car.speedfactor: unknown key (did you mean 'speedFactor'?)"),
+    "flow unknown vehicle": (_edit('vehicle = "bdouble"', 'vehicle = "bdoubel"'),
+                             "flows[0].vehicle: unknown vehicle type 'bdoubel' "
+                             "(did you mean 'bdouble'?)"),
+    "flow number and rate": (_edit("number = 1", "number = 1\nvehs_per_hour = 10"),
+                             "flows[0]: expected exactly one of 'number' or 'vehs_per_hour'"),
+    "flow begins after the end": (_edit("number = 1", "number = 1\nbegin_s = 100"),
+                                  "flows[0].begin_s: expected a time in [0, duration_s = 60) s"),
+    "no flows": (GOOD.split("[[flows]]")[0], "flows: expected at least one [[flows]] table"),
+    "bad trace extension": (GOOD + '[output]\ntrace = "trace.xlsx"\n',
+                            "output.trace: expected a file name ending in .parquet or .csv"),
+    "point spacing zero": (GOOD + "[output]\npoint_spacing_m = 0\n",
+                           "output.point_spacing_m: expected in [0.5, 1000] m"),
+}
+
+
+@pytest.mark.parametrize("text, message", SCENARIO_CASES.values(), ids=SCENARIO_CASES.keys())
+def test_bad_scenario(tmp_path, capsys, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert str(path) in err and message in err
+
+
+PROFILE_CASES = {
+    "empty": ("", "empty profile"),
+    "non-numeric": ("start_m,end_m,grade_pct\n0,100,steep\n", "line 2: non-numeric"),
+    "gap": ("start_m,end_m,grade_pct\n0,100,1\n150,200,1\n", "line 3: gap between segments"),
+    "too steep": ("start_m,end_m,grade_pct\n0,100,45\n", "expected |grade| ≤ 30 %"),
+}
+
+
+@pytest.mark.parametrize("text, message", PROFILE_CASES.values(), ids=PROFILE_CASES.keys())
+def test_bad_profile(tmp_path, capsys, text, message):
+    path = tmp_path / "profile.csv"
+    path.write_text(text)
+    assert main(["profile", "--grade-profile", str(path), "--out", str(tmp_path / "p.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(path) in err and message in err
+
+
+def test_missing_files(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "none.toml")]) == 2
+    assert "scenario file not found" in capsys.readouterr().err
+    assert main(["profile", "--grade-profile", str(tmp_path / "none.csv")]) == 2
+    assert "profile file not found" in capsys.readouterr().err
+
+
+def test_unknown_preset_on_the_command_line(capsys):
+    assert main(["profile", "--truck", "road-train"]) == 2
+    assert "unknown truck preset 'road-train'" in capsys.readouterr().err
+
+
+def test_output_folder_that_cannot_be_written(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["profile", "--out", str(blocker / "sub" / "p.csv")]) == 2
+    assert "output folder cannot be written" in capsys.readouterr().err
