@@ -98,6 +98,28 @@ def _run(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from hvsumo.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    from hvsumo.compare import compare_scenario
+
+    h = compare_scenario(scenario, args.out,
+                         progress=False if args.no_progress else None).headline
+    print(f"{scenario.name}: plugin trucks vs the speed-limit model (SUMO-driven trucks)")
+    print(f"  heavy-vehicle rolling noise overestimated by {h['rolling_overestimate_mean_dB']:.1f}"
+          f" dB per point source on average ({h['rolling_overestimate_route_dB']:.1f} dB in the "
+          f"route's energetic mean), up to {h['rolling_overestimate_max_dB']:.1f} dB at "
+          f"{h['rolling_overestimate_max_at_m']:.0f} m")
+    print(f"  engine-dominated road: {h['engine_dominated_m_plugin']:.0f} m with plugin trucks, "
+          f"{h['engine_dominated_m_sumo']:.0f} m with the speed-limit model "
+          f"({h['engine_dominated_missed_m']:.0f} m missed)")
+    print(f"  heavy vehicles' mean speed {h['heavy_mean_speed_kmh_plugin']:.1f} vs "
+          f"{h['heavy_mean_speed_kmh_sumo']:.1f} km/h")
+    print(f"outputs in {args.out}/")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hvsumo", description="Heavy vehicles on grade in SUMO, and the noise they make.")
@@ -128,6 +150,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="add third-octave band levels to the trace")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
+
+    p = sub.add_parser("compare", help="plugin trucks against SUMO-driven (speed-limit) trucks")
+    p.add_argument("scenario", nargs="?", default=None,
+                   help="scenario TOML (default: scenarios/mount_ousley_single_truck.toml)")
+    p.add_argument("--out", default="hvsumo-out/compare", help="output folder")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_compare)
 
     from hvsumo.network import add_build_network_arguments, build_network_command
 

@@ -238,7 +238,8 @@ class PointSourceMap:
         self._n_periods = 0
         self._sums = {name: np.zeros((0, len(self.source_m)))
                       for name in ("passbys", "e_total", "e_heavy", "e_engine", "e_rolling",
-                                   "heavy_passbys", "heavy_speed")}
+                                   "heavy_passbys", "heavy_speed", "e_heavy_rolling",
+                                   "e_heavy_engine")}
         self._max = np.full((0, len(self.source_m)), -np.inf)
 
     @property
@@ -298,8 +299,12 @@ class PointSourceMap:
         np.add.at(self._sums["passbys"], at, 1.0)
         np.add.at(self._sums["e_total"], at, e_total)
         np.add.at(self._sums["e_heavy"], at, np.where(heavy, e_total, 0.0))
-        np.add.at(self._sums["e_engine"], at, to_energy(rows["engine_dBA"].to_numpy(float)))
-        np.add.at(self._sums["e_rolling"], at, to_energy(rows["rolling_dBA"].to_numpy(float)))
+        e_engine = to_energy(rows["engine_dBA"].to_numpy(float))
+        e_rolling = to_energy(rows["rolling_dBA"].to_numpy(float))
+        np.add.at(self._sums["e_engine"], at, e_engine)
+        np.add.at(self._sums["e_rolling"], at, e_rolling)
+        np.add.at(self._sums["e_heavy_engine"], at, np.where(heavy, e_engine, 0.0))
+        np.add.at(self._sums["e_heavy_rolling"], at, np.where(heavy, e_rolling, 0.0))
         np.add.at(self._sums["heavy_passbys"], at, heavy.astype(float))
         np.add.at(self._sums["heavy_speed"], at,
                   np.where(heavy, rows["speed_kmh"].to_numpy(float), 0.0))
@@ -317,8 +322,10 @@ class PointSourceMap:
             (heavy vehicles' share of Σ 10^(total/10)) and ``engine_energy_share``
             (Σ 10^(engine/10) over Σ 10^(rolling/10) + 10^(engine/10)) [0..1],
             ``heavy_passbys`` [-] and ``heavy_mean_speed_kmh`` (arithmetic mean over heavy
-            pass-bys) [km/h], 0 where ``heavy_passbys`` is 0. Periods and sources without
-            pass-bys have no row; no value is NaN.
+            pass-bys) [km/h], ``heavy_rolling_dBA`` and ``heavy_engine_dBA`` (energetic means
+            of the heavy vehicles' rolling and engine L_WA) [dB(A)]; the heavy columns are 0
+            where ``heavy_passbys`` is 0. Periods and sources without pass-bys have no row;
+            no value is NaN.
         """
         sums = {k: a[:self._n_periods] for k, a in self._sums.items()}
         period, source = np.nonzero(sums["passbys"] > 0)
@@ -328,6 +335,11 @@ class PointSourceMap:
         e_parts = sums["e_engine"][at] + sums["e_rolling"][at]
         n_heavy = sums["heavy_passbys"][at]
         heavy_speed = sums["heavy_speed"][at] / np.maximum(n_heavy, 1)
+
+        def heavy_mean(energy):
+            return np.where(n_heavy > 0, to_level(np.maximum(energy, 1e-300)
+                                                  / np.maximum(n_heavy, 1)), 0.0)
+
         return pd.DataFrame({
             "period": period,
             "period_start_s": period * self.period_s,
@@ -339,6 +351,8 @@ class PointSourceMap:
             "engine_energy_share": _share(sums["e_engine"][at], e_parts),
             "heavy_passbys": n_heavy.astype(np.int64),
             "heavy_mean_speed_kmh": heavy_speed,
+            "heavy_rolling_dBA": heavy_mean(sums["e_heavy_rolling"][at]),
+            "heavy_engine_dBA": heavy_mean(sums["e_heavy_engine"][at]),
         })
 
 

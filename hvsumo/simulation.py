@@ -15,8 +15,11 @@ from pathlib import Path
 from hvsumo.errors import SimulationError
 from hvsumo.scenario import Scenario
 
-#: SUMO vType defaults for plugin trucks (SUMO names). speedDev 0 for reproducible trucks.
+#: SUMO vType defaults for trucks (SUMO names). speedDev 0 for reproducible trucks;
+#: lcSpeedGain 0 and a strong lcKeepRight (the kerb side, left in left-hand traffic): heavy
+#: vehicles keep to the kerb lane on the climb and do not overtake each other, cars overtake.
 TRUCK_VTYPE = {"vClass": "trailer", "speedDev": "0", "speedFactor": "1", "sigma": "0",
+               "lcSpeedGain": "0", "lcKeepRight": "10",
                "guiShape": "truck/semitrailer",
                "color": "1,0.55,0"}
 #: SUMO vType defaults for cars.

@@ -241,3 +241,14 @@ def test_many_vehicles_stream_through_crossings_into_the_map():
     assert df["passbys"].sum() == total_rows
     per_source = df.groupby("source_m")["passbys"].sum()
     assert (per_source == n).all() and len(per_source) == 500
+
+
+def test_map_heavy_rolling_and_engine_means_exclude_cars():
+    # heavy rolling 100 and 90 dB(A) → 10·lg((1e10 + 1e9)/2) = 97.404; the car's 120 is left out
+    m = PointSourceMap(10.0, 100.0, period_s=3600.0)
+    m.add(passbys([1.0, 2.0, 3.0], [5.0, 5.0, 5.0], [101.0, 101.0, 121.0],
+                  heavy=[True, True, False], rolling=[100.0, 90.0, 120.0],
+                  engine=[111.6, 111.6, 80.0]))
+    row = m.to_frame().iloc[0]
+    assert row["heavy_rolling_dBA"] == pytest.approx(97.404, abs=1e-3)
+    assert row["heavy_engine_dBA"] == pytest.approx(111.6)
