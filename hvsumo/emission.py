@@ -50,11 +50,19 @@ def band_frequencies() -> np.ndarray:
     return _table("nord2000_road.csv")["f_Hz"].to_numpy(float)
 
 
+@cache
+def _a_weighting() -> np.ndarray:
+    weights = _table("a_weighting.csv")["A_dB"].to_numpy(float)
+    weights.flags.writeable = False
+    return weights
+
+
 def a_weighting() -> np.ndarray:
     """A-weighting at the band centre frequencies [dB], shape (27,) (IEC 61672-1, Table 2)."""
-    return _table("a_weighting.csv")["A_dB"].to_numpy(float)
+    return _a_weighting().copy()
 
 
+@cache
 def _coefficients(category: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(a_R + Δa_R, b_R, a_P, b_P) per band for Nord2000 *category* (1 or 3)."""
     if category not in CATEGORIES:
@@ -122,7 +130,7 @@ def propulsion_noise_spectrum(speed: ArrayLike, category: int = 3) -> np.ndarray
 
 def a_weighted_total(spectrum_db: ArrayLike) -> np.ndarray:
     """A-weighted total L_A = 10·lg Σ_i 10^((L_i + A_i)/10) [dB(A)] over the last (band) axis."""
-    return energetic_sum(np.asarray(spectrum_db) + a_weighting(), axis=-1)
+    return energetic_sum(np.asarray(spectrum_db) + _a_weighting(), axis=-1)
 
 
 def rolling_noise_level(speed: ArrayLike, axles: ArrayLike = 4, category: int = 3) -> np.ndarray:
@@ -154,6 +162,7 @@ def propulsion_noise_level(speed: ArrayLike, category: int = 3) -> np.ndarray:
     return a_weighted_total(propulsion_noise_spectrum(speed, category))
 
 
+@cache
 def engine_noise_level() -> float:
     """Full-throttle heavy-vehicle engine sound power level L_WA,engine [dB(A)] (the paper's Eq. 2).
 
@@ -169,7 +178,13 @@ def engine_noise_level() -> float:
     """
     tnm = _table("tnm_remel.csv").set_index("vehicle")
     level_at_r = float(tnm.loc["heavy_truck", "C_full_throttle"])
-    return level_at_r + 10.0 * np.log10(2.0 * np.pi * TNM_REFERENCE_DISTANCE**2)
+    return float(level_at_r + 10.0 * np.log10(2.0 * np.pi * TNM_REFERENCE_DISTANCE**2))
+
+
+@cache
+def _engine_noise_spectrum() -> np.ndarray:
+    shape = propulsion_noise_spectrum(REFERENCE_SPEED, 3)
+    return shape + (engine_noise_level() - a_weighted_total(shape))
 
 
 def engine_noise_spectrum() -> np.ndarray:
@@ -179,8 +194,7 @@ def engine_noise_spectrum() -> np.ndarray:
     spectrum at 70 km/h (Table A.1), shifted so that its A-weighted total is
     :func:`engine_noise_level`.
     """
-    shape = propulsion_noise_spectrum(REFERENCE_SPEED, 3)
-    return shape + (engine_noise_level() - a_weighted_total(shape))
+    return _engine_noise_spectrum().copy()
 
 
 def vehicle_levels(speed, heavy, axles, full_throttle, bands: bool = False):
@@ -211,17 +225,20 @@ def vehicle_levels(speed, heavy, axles, full_throttle, bands: bool = False):
     """
     speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
     full_throttle = np.asarray(full_throttle, bool)
-    rolling = np.where(heavy, rolling_noise_level(speed, axles, 3),
-                       rolling_noise_level(speed, category=1))
-    part_load = np.where(heavy, propulsion_noise_level(speed, 3), propulsion_noise_level(speed, 1))
-    engine = np.where(heavy & full_throttle, engine_noise_level(), part_load)
+    axles = np.broadcast_to(np.asarray(axles, float), speed.shape)
+    light = ~heavy
+    rolling_b = np.empty(speed.shape + (27,))
+    engine_b = np.empty(speed.shape + (27,))
+    rolling_b[heavy] = rolling_noise_spectrum(speed[heavy], axles[heavy], 3)
+    rolling_b[light] = rolling_noise_spectrum(speed[light], category=1)
+    engine_b[heavy] = propulsion_noise_spectrum(speed[heavy], 3)
+    engine_b[light] = propulsion_noise_spectrum(speed[light], 1)
+    rolling = a_weighted_total(rolling_b)
+    engine = a_weighted_total(engine_b)
+    at_full = heavy & full_throttle
+    engine[at_full] = engine_noise_level()
     total = energetic_sum(np.stack([rolling, engine]), axis=0)
     if not bands:
         return rolling, engine, total, None
-    h = heavy[:, None]
-    rolling_b = np.where(h, rolling_noise_spectrum(speed, axles, 3),
-                         rolling_noise_spectrum(speed, category=1))
-    engine_b = np.where(h & full_throttle[:, None], engine_noise_spectrum(),
-                        np.where(h, propulsion_noise_spectrum(speed, 3),
-                                 propulsion_noise_spectrum(speed, 1)))
+    engine_b[at_full] = _engine_noise_spectrum()
     return rolling, engine, total, energetic_sum(np.stack([rolling_b, engine_b]), axis=0)

@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from hvsumo import __version__
@@ -133,7 +134,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     source_map = PointSourceMap(spec.point_spacing_m, layout.length_m, spec.period_s)
     stats = VehicleStats(spec.point_spacing_m)
     reference: dict[str, str] = {}          # truck type → id of its first vehicle
-    reference_rows: dict[str, list] = {}
+    reference_rows: list[pd.DataFrame] = []
     collisions = teleports = steps = 0
     partial = False
     started = time.perf_counter()
@@ -166,7 +167,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
                         sources.append({c: crossed[c].to_numpy() for c in POINT_SOURCE_COLUMNS})
                         source_map.add(crossed)
                         stats.add_sources(crossed)
-                        _keep_reference(crossed, heavy_types, reference, reference_rows)
+                        _keep_reference(crossed, reference, reference_rows, heavy_types)
                     bar.update(round(rows.time_s) - bar.n)
                     if sim.simulation.getMinExpectedNumber() == 0:
                         break
@@ -181,11 +182,13 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     wall = time.perf_counter() - started
     vehicles = stats.frame()
     map_df = source_map.to_frame()
-    reference_trucks = {t: pd.concat(r, ignore_index=True) for t, r in reference_rows.items()}
+    kept = pd.concat(reference_rows, ignore_index=True) if reference_rows else None
+    reference_trucks = {t: kept[kept.vehicle_id == vid].drop(columns="heavy")
+                        .reset_index(drop=True) for t, vid in reference.items()}
     summary = {
         "status": "partial" if partial else "complete",
         "scenario": {"name": scenario.name, "file": str(scenario.path),
-                     "sha256": metadata["scenario_sha256"]},
+                     "sha256": metadata["scenario_sha256"], "text": scenario.text},
         "seed": scenario.seed, "trucks": trucks,
         "versions": {"hvsumo": __version__, "sumo": metadata["sumo_version"]},
         "network": str(net), "step_s": scenario.step_s, "steps": steps,
@@ -209,17 +212,17 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
 
 
-def _keep_reference(crossed: pd.DataFrame, heavy_types: set[str], reference: dict,
-                    rows: dict) -> None:
+def _keep_reference(crossed: pd.DataFrame, reference: dict[str, str], rows: list,
+                    truck_types: set[str]) -> None:
     """Keep the point sources of the first vehicle of each truck type (for the figures)."""
-    heavy = crossed[crossed["heavy"].to_numpy()]
-    if not len(heavy):
-        return
-    for type_id, group in heavy.groupby("vehicle_type", sort=False):
-        first = reference.setdefault(type_id, group["vehicle_id"].iloc[0])
-        mine = group[group["vehicle_id"] == first]
-        if len(mine):
-            rows.setdefault(type_id, []).append(mine.drop(columns="heavy"))
+    ids = crossed["vehicle_id"].to_numpy()
+    if len(reference) < len(truck_types):
+        types = crossed["vehicle_type"].to_numpy()
+        for i in np.flatnonzero(crossed["heavy"].to_numpy()):
+            reference.setdefault(types[i], ids[i])
+    mine = np.isin(ids, list(reference.values()))
+    if mine.any():
+        rows.append(crossed[mine])
 
 
 def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
