@@ -32,15 +32,17 @@ def _presets(args) -> int:
 
 
 def profile_table(truck, profile, v0_kmh: float, step_m: float = 1.0):
-    """The analytic speed profile with the truck's rolling, engine and total L_WA [dB(A)]."""
+    """The analytic speed profile with the truck's engine load and rolling, engine and total
+    L_WA [dB(A)]."""
+    from hvsumo.dynamics import engine_load
     from hvsumo.emission import vehicle_levels
     from hvsumo.profile import speed_profile
 
     df = speed_profile(truck, profile, v0_kmh / 3.6, step_m)
-    n = len(df)
-    rolling, engine, total, _ = vehicle_levels(df.speed_kmh.to_numpy() / 3.6, np.ones(n, bool),
-                                               np.full(n, truck.axles), df.full_throttle)
-    return df.assign(rolling_dBA=rolling, engine_dBA=engine, total_dBA=total)
+    v = df.speed_kmh.to_numpy() / 3.6
+    load = engine_load(truck, v, df.grade_pct.to_numpy() / 100, df.accel_ms2.to_numpy())
+    rolling, engine, total, _ = vehicle_levels(v, np.ones(len(df), bool), truck.axles, load)
+    return df.assign(engine_load=load, rolling_dBA=rolling, engine_dBA=engine, total_dBA=total)
 
 
 def _profile(args) -> int:

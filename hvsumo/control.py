@@ -17,7 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hvsumo.dynamics import AccelerationCoefficients, TruckSpec, full_throttle_step, stack_trucks
+from hvsumo.dynamics import (
+    AccelerationCoefficients,
+    TruckSpec,
+    engine_load,
+    full_throttle_step,
+    stack_trucks,
+)
 from hvsumo.emission import vehicle_levels
 
 #: Acceleration given to controlled trucks in SUMO so their vType never caps a command [m/s²].
@@ -44,6 +50,7 @@ class StepRows:
     speed: np.ndarray
     accel: np.ndarray
     full_throttle: np.ndarray
+    engine_load: np.ndarray
     rolling_dBA: np.ndarray
     engine_dBA: np.ndarray
     total_dBA: np.ndarray
@@ -61,6 +68,7 @@ class StepRows:
             "chainage_m": self.chainage_m, "x_m": self.x_m, "y_m": self.y_m, "z_m": self.z_m,
             "lane": self.lane, "grade_pct": 100.0 * self.grade, "speed_kmh": 3.6 * self.speed,
             "accel_ms2": self.accel, "full_throttle": self.full_throttle,
+            "engine_load": self.engine_load,
             "rolling_dBA": self.rolling_dBA, "engine_dBA": self.engine_dBA,
             "total_dBA": self.total_dBA,
         }
@@ -131,12 +139,15 @@ class TruckController:
         heavy = truck_index >= 0
         controlled = heavy & self.control
         full_throttle = np.zeros(n, bool)
+        load = np.zeros(n)
         if controlled.any():
             rows = np.flatnonzero(controlled)
             index = truck_index[rows]
+            coefficients = self._coefficients.take(index)
+            load[rows] = engine_load(coefficients, speed[rows], grade[rows], accel[rows])
             v_next, needs_throttle = full_throttle_step(
-                self._coefficients.take(index), speed[rows], grade[rows], self.step_s,
-                self._max_speed[index], self.ballistic)
+                coefficients, speed[rows], grade[rows], self.step_s, self._max_speed[index],
+                self.ballistic)
             previous = np.array([self._command.get(ids[r], np.inf) for r in rows])
             held_back = speed[rows] < previous - HELD_BACK_TOLERANCE
             full_throttle[rows] = needs_throttle & ~held_back
@@ -144,12 +155,12 @@ class TruckController:
                 v_api.setSpeed(ids[r], v)
                 self._command[ids[r]] = v
         axles = np.where(heavy, self._axles[np.maximum(truck_index, 0)], 4) if n else np.zeros(0)
-        rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, full_throttle,
-                                                       self.bands)
+        rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, load, self.bands)
         return StepRows(
             time_s=self.sim.simulation.getTime(),
             vehicle_id=np.array(ids, dtype=object), vehicle_type=vehicle_type, heavy=heavy,
             controlled=controlled, chainage_m=self.layout.chainage(road, lane_pos),
             x_m=xyz[:, 0], y_m=xyz[:, 1], z_m=xyz[:, 2], lane=lane, grade=grade, speed=speed,
-            accel=accel, full_throttle=full_throttle, rolling_dBA=rolling, engine_dBA=engine,
+            accel=accel, full_throttle=full_throttle, engine_load=load, rolling_dBA=rolling,
+            engine_dBA=engine,
             total_dBA=total, bands_dB=bands)

@@ -283,11 +283,15 @@ class AccelerationCoefficients:
         return AccelerationCoefficients(**{f.name: getattr(self, f.name)[index]
                                            for f in fields(self)})
 
+    def traction(self, speed: ArrayLike) -> np.ndarray:
+        """Available tractive force over effective mass F_T/m_e [m/s²] at speed [m/s]."""
+        v = np.asarray(speed, dtype=float)
+        return np.minimum(self.k_power / np.maximum(v, _TINY_SPEED), self.k_traction)
+
     def acceleration(self, speed: ArrayLike, cos: ArrayLike, sin: ArrayLike) -> np.ndarray:
         """a [m/s²] at speed [m/s] on a grade of angle θ given as cos θ and sin θ."""
         v = np.asarray(speed, dtype=float)
-        with np.errstate(divide="ignore"):
-            traction = np.minimum(self.k_power / np.maximum(v, _TINY_SPEED), self.k_traction)
+        traction = self.traction(v)
         resistance = self.k_drag * v * v
         resistance += cos * (self.k_rolling * (self.c2_per_ms * v + self.c3))
         resistance += sin * self.k_grade
@@ -324,6 +328,30 @@ def crawl_speed(truck, grade: ArrayLike, iterations: int = 60) -> np.ndarray:
         hi = np.where(accelerating, hi, mid)
     stalled = full_throttle_acceleration(truck, 0.0, grade) <= 0
     return np.where(stalled, 0.0, 0.5 * (lo + hi))
+
+
+def engine_load(truck, speed: ArrayLike, grade: ArrayLike, acceleration: ArrayLike) -> np.ndarray:
+    """Engine load: the tractive force used over the full-throttle tractive force [-], in [0, 1].
+
+    load = (F_D + F_R + F_G + m_e·a) / F_T = 1 − (a_full − a)·m_e / F_T, where a_full is
+    :func:`full_throttle_acceleration` and a the acceleration actually driven: 1 at full throttle,
+    below 1 while holding the cruise speed or held back by traffic, 0 when coasting downhill.
+
+    Parameters
+    ----------
+    truck : TruckSpec, stacked trucks, or AccelerationCoefficients
+    speed : array_like
+        Speed v [m/s].
+    grade : array_like
+        Grade [-].
+    acceleration : array_like
+        Acceleration driven a [m/s²].
+    """
+    c = truck if isinstance(truck, AccelerationCoefficients) else AccelerationCoefficients.of(truck)
+    cos, sin = _angle(grade)
+    a_full = c.acceleration(speed, cos, sin)
+    load = 1.0 - (a_full - np.asarray(acceleration, dtype=float)) / c.traction(speed)
+    return np.clip(load, 0.0, 1.0)
 
 
 def full_throttle_step(coefficients: AccelerationCoefficients, speed: ArrayLike, grade: ArrayLike,

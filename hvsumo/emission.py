@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 
-from hvsumo.decibel import energetic_sum
+from hvsumo.decibel import energetic_sum, to_energy, to_level
 
 #: Nord2000 reference speed v_ref = 70 km/h [m/s].
 REFERENCE_SPEED = 70.0 / 3.6
@@ -197,22 +197,28 @@ def engine_noise_spectrum() -> np.ndarray:
     return _engine_noise_spectrum().copy()
 
 
-def vehicle_levels(speed, heavy, axles, full_throttle, bands: bool = False):
+def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False):
     """Rolling, engine and total L_WA [dB(A)] of a mix of vehicles (and per-band L_W [dB]).
 
-    Heavy vehicles: Nord2000 category 3 rolling with the axle term (paper Eq. 1) and the TNM
-    full-throttle engine level (Eq. 2) while at full throttle, Nord2000 category 3 part-load
-    propulsion otherwise (cruising at the limiter, held back by traffic, or driven by SUMO).
+    Heavy vehicles: Nord2000 category 3 rolling with the axle term (paper Eq. 1); engine noise
+    between Nord2000 category 3 constant-speed propulsion (load 0: what a speed-limit model
+    uses) and the TNM full-throttle level of the paper's Eq. (2) (load 1), interpolated in energy
+    with the engine load: E = E_part + load·(E_full − E_part). The interpolation is hvsumo's
+    assumption for trucks that hold their cruise speed or are held back by traffic; at full
+    throttle, as in the paper, the engine level is 111.6 dB(A) whatever the speed.
     Light vehicles: Nord2000 category 1 rolling and propulsion.
 
     Parameters
     ----------
     speed : numpy.ndarray
         Speed [m/s], shape (n,).
-    heavy, full_throttle : numpy.ndarray
+    heavy : numpy.ndarray
         bool, shape (n,).
     axles : numpy.ndarray
         Number of axles (used for heavy vehicles), shape (n,).
+    engine_load : numpy.ndarray
+        Engine load in [0, 1] (used for heavy vehicles), shape (n,);
+        see :func:`hvsumo.dynamics.engine_load`.
     bands : bool
         Also return the unweighted total spectrum, shape (n, 27).
 
@@ -224,21 +230,22 @@ def vehicle_levels(speed, heavy, axles, full_throttle, bands: bool = False):
         Total L_W per third-octave band [dB re 1 pW], shape (n, 27), if *bands*.
     """
     speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
-    full_throttle = np.asarray(full_throttle, bool)
     axles = np.broadcast_to(np.asarray(axles, float), speed.shape)
+    load = np.broadcast_to(np.clip(np.asarray(engine_load, float), 0.0, 1.0), speed.shape)
     light = ~heavy
     rolling_b = np.empty(speed.shape + (27,))
-    engine_b = np.empty(speed.shape + (27,))
+    part_b = np.empty(speed.shape + (27,))
     rolling_b[heavy] = rolling_noise_spectrum(speed[heavy], axles[heavy], 3)
     rolling_b[light] = rolling_noise_spectrum(speed[light], category=1)
-    engine_b[heavy] = propulsion_noise_spectrum(speed[heavy], 3)
-    engine_b[light] = propulsion_noise_spectrum(speed[light], 1)
+    part_b[heavy] = propulsion_noise_spectrum(speed[heavy], 3)
+    part_b[light] = propulsion_noise_spectrum(speed[light], 1)
     rolling = a_weighted_total(rolling_b)
-    engine = a_weighted_total(engine_b)
-    at_full = heavy & full_throttle
-    engine[at_full] = engine_noise_level()
+    engine = a_weighted_total(part_b)
+    w = np.where(heavy, load, 0.0)
+    engine = to_level((1 - w) * to_energy(engine) + w * to_energy(engine_noise_level()))
     total = energetic_sum(np.stack([rolling, engine]), axis=0)
     if not bands:
         return rolling, engine, total, None
-    engine_b[at_full] = _engine_noise_spectrum()
+    w = w[:, None]
+    engine_b = to_level((1 - w) * to_energy(part_b) + w * to_energy(_engine_noise_spectrum()))
     return rolling, engine, total, energetic_sum(np.stack([rolling_b, engine_b]), axis=0)

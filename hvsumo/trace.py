@@ -61,6 +61,7 @@ TRACE_COLUMNS: dict[str, str] = {
     "speed_kmh": "float64",
     "accel_ms2": "float64",
     "full_throttle": "bool",
+    "engine_load": "float64",
     "rolling_dBA": "float64",
     "engine_dBA": "float64",
     "total_dBA": "float64",

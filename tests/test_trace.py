@@ -50,6 +50,7 @@ def step_columns(step: int, n: int, bands: bool = True) -> dict[str, np.ndarray]
         "speed_kmh": 72.0 + k / 7,
         "accel_ms2": np.full(n, -0.1),
         "full_throttle": k % 3 == 0,
+        "engine_load": np.where(k % 3 == 0, 1.0, 0.4),
         "rolling_dBA": 100.0 + k / 11,
         "engine_dBA": np.where(k % 2 == 0, 111.6, -np.inf),
         "total_dBA": 111.9 + k / 13,
