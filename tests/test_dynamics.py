@@ -90,3 +90,17 @@ def test_truck_spec_is_frozen(bdouble):
         bdouble.mass_kg = 1
     assert isinstance(bdouble, TruckSpec)
     assert bdouble.power_to_mass_kw_per_t == pytest.approx(6.4)
+
+
+def test_engine_load(bdouble):
+    from hvsumo.dynamics import engine_load
+
+    v, g = np.array([10.0, 20.0, 27.0]), np.array([0.08, 0.03, 0.0])
+    at_full = full_throttle_acceleration(bdouble, v, g)
+    assert np.allclose(engine_load(bdouble, v, g, at_full), 1.0)  # full throttle
+    # holding 100 km/h on the flat, where the B-double barely balances: nearly all its power
+    assert 0.95 < engine_load(bdouble, 100 * KMH, 0.0, 0.0) <= 1.0
+    assert engine_load(bdouble, 25.0, -0.06, 0.0) == 0.0  # coasting down a 6 % grade
+    # at half the full-throttle acceleration (36 km/h on 3 %, below its 48 km/h crawl speed)
+    a_full = full_throttle_acceleration(bdouble, 10.0, 0.03)
+    assert a_full > 0 and 0 < engine_load(bdouble, 10.0, 0.03, 0.5 * a_full) < 1

@@ -77,3 +77,20 @@ def test_vectorised_shapes_and_light_vehicles():
 
 def test_zero_speed_is_finite():
     assert np.isfinite(rolling_noise_level(0.0, 9))
+
+
+def test_vehicle_levels_engine_between_part_load_and_full_throttle():
+    from hvsumo.emission import vehicle_levels
+
+    v = np.full(3, 60 * KMH)
+    heavy = np.array([True, True, False])
+    rolling, engine, total, bands = vehicle_levels(v, heavy, 9, np.array([1.0, 0.0, 1.0]),
+                                                   bands=True)
+    assert engine[0] == pytest.approx(engine_noise_level())  # load 1: TNM full throttle
+    assert engine[1] == pytest.approx(propulsion_noise_level(v[1], 3))  # load 0: Nord2000
+    assert engine[2] == pytest.approx(propulsion_noise_level(v[2], 1))  # a car ignores load
+    assert rolling[0] == pytest.approx(rolling_noise_level(v[0], 9))
+    assert np.allclose(total, 10 * np.log10(10 ** (rolling / 10) + 10 ** (engine / 10)))
+    assert np.allclose(a_weighted_total(bands), total)  # the spectra sum to the totals
+    half = vehicle_levels(v[:1], heavy[:1], 9, 0.5)[1][0]
+    assert engine[1] < half < engine[0]
