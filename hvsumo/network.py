@@ -51,11 +51,9 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import importlib.metadata
 import inspect
 import json
 import math
-import os
 import subprocess
 import warnings
 from collections.abc import Mapping, Sequence
@@ -70,6 +68,7 @@ from numpy.typing import ArrayLike
 from hvsumo.errors import InputError, SimulationError
 from hvsumo.files import atomic_path
 from hvsumo.profile import MAX_ABS_GRADE, GradeProfile
+from hvsumo.sumo_install import sumo_binary, sumo_env, sumo_version
 
 #: Changes whenever the built network would change for the same inputs (invalidates the cache).
 BUILDER_VERSION = 1
@@ -85,51 +84,6 @@ NET_PRECISION = 6
 BEND_CHORD_HALF_M_PER_LANE = 2.0
 
 _NETCONVERT_TIMEOUT_S = 600
-
-
-def sumo_binary(name: str) -> str:
-    """Path of a SUMO executable (``sumo``, ``netconvert``, …) of the installed eclipse-sumo.
-
-    The wheel's ``sumo.SUMO_HOME/bin`` comes first, so a system SUMO of another release never
-    mixes with the pinned libsumo; then :func:`sumolib.checkBinary`'s search.
-
-    Raises
-    ------
-    SimulationError
-        If the binary is nowhere to be found.
-    """
-    try:
-        import sumo
-
-        candidate = os.path.join(sumo.SUMO_HOME, "bin", name)
-        if os.path.isfile(candidate):
-            return candidate
-    except (ImportError, AttributeError):
-        pass
-    candidate = sumolib.checkBinary(name)
-    if os.path.isfile(candidate):
-        return candidate
-    raise SimulationError(f"SUMO executable {name!r} not found; install eclipse-sumo")
-
-
-def sumo_version() -> str:
-    """Version of the installed eclipse-sumo (e.g. ``"1.28.0"``)."""
-    try:
-        return importlib.metadata.version("eclipse-sumo")
-    except importlib.metadata.PackageNotFoundError:
-        return sumolib.version.gitDescribe()
-
-
-def _sumo_env() -> dict[str, str]:
-    env = dict(os.environ)
-    try:
-        import sumo
-
-        # lets netconvert find its XML schemata and type maps (else it warns and skips validation)
-        env["SUMO_HOME"] = sumo.SUMO_HOME
-    except (ImportError, AttributeError):
-        pass
-    return env
 
 
 # ---------------------------------------------------------------------------------------------
@@ -299,7 +253,7 @@ def run_netconvert(arguments: Sequence[str], cwd: str | Path | None = None) -> l
     """
     command = [sumo_binary("netconvert"), *map(str, arguments)]
     try:
-        done = subprocess.run(command, cwd=cwd, env=_sumo_env(), capture_output=True, text=True,
+        done = subprocess.run(command, cwd=cwd, env=sumo_env(), capture_output=True, text=True,
                               timeout=_NETCONVERT_TIMEOUT_S, check=False)
     except subprocess.TimeoutExpired:
         raise SimulationError(f"netconvert did not finish within {_NETCONVERT_TIMEOUT_S} s"
@@ -761,7 +715,5 @@ __all__ = [
     "network_for_profile",
     "read_plan_xy",
     "run_netconvert",
-    "sumo_binary",
-    "sumo_version",
 ]
 

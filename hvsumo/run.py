@@ -27,8 +27,9 @@ from hvsumo.network import NetworkLayout, network_for_profile
 from hvsumo.pointsources import PointSourceCrossings, PointSourceMap
 from hvsumo.profile import GradeProfile
 from hvsumo.scenario import Scenario
-from hvsumo.simulation import start, sumo_command, sumo_version, write_demand
+from hvsumo.simulation import start, sumo_command, write_demand
 from hvsumo.summary import VehicleStats
+from hvsumo.sumo_install import sumo_version
 from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter, band_column
 
 #: Truck modes of a run: plugin-driven, or left to SUMO's car-following (speed-limit model).

@@ -8,12 +8,12 @@ uses traci with sumo-gui.
 from __future__ import annotations
 
 import os
-import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from hvsumo.errors import SimulationError
 from hvsumo.scenario import Scenario
+from hvsumo.sumo_install import sumo_binary
 
 #: SUMO vType defaults for trucks (SUMO names). speedDev 0 for reproducible trucks;
 #: lcSpeedGain 0 and a strong lcKeepRight (the kerb side, left in left-hand traffic): heavy
@@ -24,27 +24,6 @@ TRUCK_VTYPE = {"vClass": "trailer", "speedDev": "0", "speedFactor": "1", "sigma"
                "color": "1,0.55,0"}
 #: SUMO vType defaults for cars.
 CAR_VTYPE = {"vClass": "passenger", "color": "0.6,0.8,1"}
-
-
-def sumo_binary(gui: bool = False) -> str:
-    """Path of the eclipse-sumo wheel's ``sumo`` (or ``sumo-gui``) binary."""
-    import sumo
-
-    name = "sumo-gui" if gui else "sumo"
-    path = Path(sumo.SUMO_HOME) / "bin" / name
-    if path.exists():
-        return str(path)
-    found = shutil.which(name)
-    if not found:
-        raise SimulationError(f"{name} not found in the eclipse-sumo package ({path})")
-    return found
-
-
-def sumo_version() -> str:
-    """The SUMO release of the eclipse-sumo wheel."""
-    from importlib.metadata import version
-
-    return version("eclipse-sumo")
 
 
 def write_demand(scenario: Scenario, route_edges: tuple[str, ...], path: Path,
@@ -91,7 +70,7 @@ def sumo_command(scenario: Scenario, net: Path, routes: Path, log: Path,
                  gui: bool = False) -> list[str]:
     """The SUMO command line of a run."""
     return [
-        sumo_binary(gui), "-n", str(net), "-r", str(routes),
+        sumo_binary("sumo-gui" if gui else "sumo"), "-n", str(net), "-r", str(routes),
         "--step-length", f"{scenario.step_s:g}", "--seed", str(scenario.seed),
         "--end", f"{scenario.duration_s:g}",
         "--collision.action", "warn", "--collision.check-junctions", "true",

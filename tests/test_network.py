@@ -30,9 +30,9 @@ from hvsumo.network import (
     network_for_profile,
     read_plan_xy,
     run_netconvert,
-    sumo_binary,
 )
 from hvsumo.profile import GradeProfile
+from hvsumo.sumo_install import sumo_binary
 
 ROOT = Path(__file__).resolve().parents[1]
 OUSLEY_DIR = ROOT / "networks" / "mount_ousley"
