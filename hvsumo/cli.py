@@ -127,7 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="hvsumo", description="Heavy vehicles on grade in SUMO, and the noise they make.")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("presets", help="list the truck presets with kW/t and crawl speed on 8 %")
+    p = sub.add_parser("presets", help="list the truck presets with kW/t and crawl speed on 8 %%")
     p.set_defaults(func=_presets)
 
     p = sub.add_parser("profile", help="analytic speed and noise of one truck along a profile")

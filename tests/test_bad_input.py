@@ -124,3 +124,11 @@ def test_output_folder_that_cannot_be_written(tmp_path, capsys):
     blocker.write_text("")
     assert main(["profile", "--out", str(blocker / "sub" / "p.csv")]) == 2
     assert "output folder cannot be written" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", [[], ["run"], ["profile"], ["compare"], ["presets"],
+                                     ["build-network"]])
+def test_help_texts(capsys, command):
+    with pytest.raises(SystemExit) as done:
+        main([*command, "--help"])
+    assert done.value.code == 0 and "usage: hvsumo" in capsys.readouterr().out
