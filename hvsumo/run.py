@@ -130,7 +130,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
 
     sim = start(sumo_command(scenario, net, routes, log, gui), gui)
     controller = TruckController(sim, scenario.trucks, layout, scenario.step_s,
-                                 control=trucks == "plugin", bands=spec.bands)
+                                 control=trucks == "plugin",
+                                 ballistic=scenario.step_method == "ballistic", bands=spec.bands)
     crossings = PointSourceCrossings(spec.point_spacing_m, layout.length_m)
     source_map = PointSourceMap(spec.point_spacing_m, layout.length_m, spec.period_s)
     stats = VehicleStats(spec.point_spacing_m)

@@ -70,6 +70,7 @@ class Scenario:
     duration_s: float
     step_s: float
     seed: int
+    step_method: str
     network: Path | None
     profile: Path | None
     lanes: int
@@ -181,6 +182,9 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                   expect="a step in (0, 10] s")
     seed = sc.get("seed", int, default=42, check=lambda v: 0 <= v < 2**31,
                   expect="an integer in [0, 2^31)")
+    step_method = sc.get("step_method", str, default="euler",
+                         check=lambda v: v in ("euler", "ballistic"),
+                         expect="'euler' or 'ballistic'")
     network = sc.get("network", str, default=None)
     profile = sc.get("profile", str, default=None)
     if (network is None) == (profile is None):
@@ -234,6 +238,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     )
     out.finish()
     return Scenario(path=path, name=name, duration_s=duration, step_s=step, seed=seed,
+                    step_method=step_method,
                     network=network_path, profile=profile_path, lanes=lanes,
                     speed_limit_kmh=limit, trucks=trucks, cars=cars, flows=flows,
                     output=output, text=text)

@@ -72,6 +72,7 @@ def sumo_command(scenario: Scenario, net: Path, routes: Path, log: Path,
     return [
         sumo_binary("sumo-gui" if gui else "sumo"), "-n", str(net), "-r", str(routes),
         "--step-length", f"{scenario.step_s:g}", "--seed", str(scenario.seed),
+        "--step-method.ballistic", str(scenario.step_method == "ballistic").lower(),
         "--end", f"{scenario.duration_s:g}",
         "--collision.action", "warn", "--collision.check-junctions", "true",
         "--no-step-log", "true", "--duration-log.disable", "true",
