@@ -1,0 +1,44 @@
+"""hvsumo compare: the paper's conclusion quantified on its own case (issue 4)."""
+
+import json
+
+import pytest
+
+from hvsumo.cli import main
+from hvsumo.compare import comparison_headline, comparison_table
+
+pytestmark = pytest.mark.sumo
+
+
+def test_compare_the_paper_case(tmp_path, capsys):
+    assert main(["compare", "--out", str(tmp_path), "--no-progress"]) == 0
+    assert "speed-limit model" in capsys.readouterr().out
+    h = json.loads((tmp_path / "comparison.json").read_text())
+    # paper Sec. 4: engine noise exceeds rolling noise beyond ≈ 1200 m of the 5 km climb, while a
+    # model at the speed limit (SUMO-driven truck at ≈ 100 km/h) never sees engine dominance
+    assert h["engine_dominated_m_sumo"] == 0
+    assert 3600 <= h["engine_dominated_m_plugin"] <= 3950
+    assert h["engine_dominated_missed_stretches_m"][0][0] == pytest.approx(1170, abs=100)
+    # rolling noise at 100 km/h instead of ≈ 22 km/h: 116.4 − 94.6 ≈ 22 dB on the 8 % grade
+    assert 20 < h["rolling_overestimate_max_dB"] < 23.5
+    assert h["rolling_overestimate_mean_dB"] > 10
+    assert h["heavy_mean_speed_kmh_sumo"] > 95 > 50 > h["heavy_mean_speed_kmh_plugin"]
+    for name in ("comparison.csv", "comparison.png", "plugin/summary.json", "sumo/summary.json"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+def test_headline_of_a_synthetic_table():
+    import pandas as pd
+
+    plugin = pd.DataFrame({"source_m": [5.0, 15.0, 25.0], "heavy_passbys": [1, 1, 1],
+                           "heavy_rolling_dBA": [110.0, 100.0, 95.0],
+                           "heavy_engine_dBA": [105.0, 111.6, 111.6],
+                           "mean_LWA_dBA": [111.0, 112.0, 112.0],
+                           "heavy_mean_speed_kmh": [90.0, 40.0, 25.0]})
+    sumo = plugin.assign(heavy_rolling_dBA=116.0, heavy_engine_dBA=110.0, mean_LWA_dBA=117.0,
+                         heavy_mean_speed_kmh=100.0)
+    h = comparison_headline(comparison_table(plugin, sumo), spacing_m=10.0)
+    assert h["engine_dominated_m_plugin"] == 20 and h["engine_dominated_m_sumo"] == 0
+    assert h["engine_dominated_missed_stretches_m"] == [[10.0, 30.0]]
+    assert h["rolling_overestimate_max_dB"] == 21.0 and h["rolling_overestimate_max_at_m"] == 25
+    assert h["rolling_overestimate_mean_dB"] == pytest.approx((6 + 16 + 21) / 3, abs=0.01)
