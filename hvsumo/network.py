@@ -526,7 +526,12 @@ class NetworkLayout:
         net_path = Path(net_path)
         if not net_path.is_file():
             raise InputError("network file not found; expected a SUMO .net.xml", str(net_path))
-        net = sumolib.net.readNet(str(net_path), withInternal=True)
+        try:
+            net = sumolib.net.readNet(str(net_path), withInternal=True)
+        except Exception as err:  # sumolib raises SAX, Key and Value errors on foreign XML
+            reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+            raise InputError(f"not a SUMO .net.xml ({type(err).__name__}: {reason})",
+                             str(net_path)) from None
         normal = [e for e in net.getEdges(withInternal=False) if e.getFunction() == ""]
         if not normal:
             raise InputError("no edges in the network", str(net_path))

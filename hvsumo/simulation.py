@@ -7,7 +7,9 @@ uses traci with sumo-gui.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -80,8 +82,24 @@ def sumo_command(scenario: Scenario, net: Path, routes: Path, log: Path,
     ]
 
 
+@contextlib.contextmanager
+def _stderr_to(path: Path):
+    """Send this process's file descriptor 2 (where SUMO's C++ code writes) to *path*."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(path, "ab") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
 def start(command: list[str], gui: bool = False):
     """Start SUMO; return the API module (libsumo, or traci for the GUI).
+
+    What SUMO prints while loading goes to its ``--error-log`` file.
 
     Raises
     ------
@@ -94,17 +112,20 @@ def start(command: list[str], gui: bool = False):
         import traci as api
     else:
         import libsumo as api
+    log = Path(command[command.index("--error-log") + 1])
+    log.parent.mkdir(parents=True, exist_ok=True)
     try:
-        api.start(command)
+        with _stderr_to(log.with_suffix(".start.log")):
+            api.start(command)
     except Exception as err:  # libsumo/traci raise their own exception types
-        raise SimulationError(_one_line(command, err)) from None
+        raise SimulationError(_one_line(log.with_suffix(".start.log"), err)) from None
     return api
 
 
-def _one_line(command: list[str], err: Exception) -> str:
-    log = Path(command[command.index("--error-log") + 1]) if "--error-log" in command else None
-    text = log.read_text() if log and log.exists() else ""
-    lines = [line.strip() for line in text.splitlines() if line.strip().startswith("Error")]
-    message = lines[0] if lines else str(err).strip().splitlines()[0] if str(err).strip() \
-        else type(err).__name__
+def _one_line(log: Path, err: Exception) -> str:
+    """SUMO's first error line from *log*, else the exception's first line."""
+    text = log.read_text(errors="replace") if log.exists() else ""
+    errors = [line.strip() for line in text.splitlines() if line.strip().startswith("Error")]
+    reason = str(err).strip().splitlines()
+    message = errors[0] if errors else reason[0] if reason else type(err).__name__
     return f"SUMO refused the run: {message}"

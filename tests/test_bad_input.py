@@ -132,3 +132,26 @@ def test_help_texts(capsys, command):
     with pytest.raises(SystemExit) as done:
         main([*command, "--help"])
     assert done.value.code == 0 and "usage: hvsumo" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("net_text, message", [
+    ("garbage", "not a SUMO .net.xml (SAXParseException"),
+    ("<net><edge id='x'/></net>", "not a SUMO .net.xml (KeyError: 'version')"),
+])
+def test_network_that_is_not_a_sumo_net(tmp_path, capsys, net_text, message):
+    (tmp_path / "bad.net.xml").write_text(net_text)
+    path = tmp_path / "s.toml"
+    path.write_text(GOOD.replace(NET, "bad.net.xml"))
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.net.xml" in err and message in err
+
+
+@pytest.mark.sumo
+def test_sumo_refusing_the_demand_surfaces_its_message(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text(GOOD.replace("[cars.car]", '[cars.car]\naccel = "fast"'))
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "SUMO refused the run: Error: Invalid Car-Following-Model Attribute accel" in err
