@@ -41,14 +41,29 @@ def write_json(path: str | Path, data: dict) -> Path:
     return Path(path)
 
 
-def write_table(path: str | Path, df) -> Path:
-    """Write a DataFrame to *path* (.parquet or .csv by extension), atomically."""
+def write_table(path: str | Path, df, metadata: dict[str, str] | None = None) -> Path:
+    """Write a DataFrame to *path* (.parquet or .csv by extension), atomically.
+
+    *metadata* (the run's seed, scenario, versions) goes into the Parquet schema as
+    ``hvsumo.<key>``, or into leading CSV comment lines ``# key: <json>`` (read the table back with
+    ``pandas.read_csv(path, comment="#")``), as for the traces.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     path = Path(path)
+    metadata = metadata or {}
     with atomic_path(path) as tmp:
         if path.suffix == ".parquet":
-            df.to_parquet(tmp, index=False)
+            table = pa.Table.from_pandas(df, preserve_index=False)
+            extra = {f"hvsumo.{k}".encode(): str(v).encode() for k, v in metadata.items()}
+            schema = {**(table.schema.metadata or {}), **extra}
+            pq.write_table(table.replace_schema_metadata(schema), tmp)
         else:
-            df.to_csv(tmp, index=False)
+            with tmp.open("w", newline="") as out:
+                out.writelines(f"# {k}: {json.dumps(v, ensure_ascii=False)}\n"
+                               for k, v in metadata.items())
+                df.to_csv(out, index=False)
     return path
 
 

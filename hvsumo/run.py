@@ -204,8 +204,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
                     "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv"},
         "per_vehicle": json.loads(vehicles.to_json(orient="records")),
     }
-    write_table(out / "vehicles.csv", vehicles)
-    write_table(out / "point_source_map.csv", map_df)
+    write_table(out / "vehicles.csv", vehicles, metadata)
+    write_table(out / "point_source_map.csv", map_df, metadata)
     if spec.figures and not partial:
         summary["figures"] = write_run_figures(out, scenario, layout, reference_trucks, map_df)
     write_json(out / "summary.json", summary)

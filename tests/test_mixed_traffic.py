@@ -72,7 +72,7 @@ def test_cars_are_held_up_behind_trucks_and_overtake(mixed):
 
 def test_point_source_map_and_metadata(mixed):
     scenario, result = mixed
-    m = pd.read_csv(result.out_dir / "point_source_map.csv")
+    m = pd.read_csv(result.out_dir / "point_source_map.csv", comment="#")
     assert set(m.period) == {0, 1, 2, 3}  # period_s = 900 over one hour
     assert not m.isna().any().any()
     # the paper's finding for the stream's heavy vehicles: on the 8 % grade their engines are

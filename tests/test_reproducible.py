@@ -27,12 +27,16 @@ def _short_mixed(tmp_path, seed: int):
 def test_same_seed_same_outputs_other_seed_other_traffic(tmp_path):
     a, b, c = _short_mixed(tmp_path, 1), _short_mixed(tmp_path, 1), _short_mixed(tmp_path, 2)
     pd.testing.assert_frame_equal(read_trace(a / "trace.parquet"), read_trace(b / "trace.parquet"))
-    pd.testing.assert_frame_equal(pd.read_csv(a / "vehicles.csv"), pd.read_csv(b / "vehicles.csv"))
+    pd.testing.assert_frame_equal(pd.read_csv(a / "vehicles.csv", comment="#"),
+                                  pd.read_csv(b / "vehicles.csv", comment="#"))
     first, other = read_trace(a / "trace.parquet"), read_trace(c / "trace.parquet")
     assert len(first) != len(other) or not first.equals(other)
-    departures = [pd.read_csv(d / "vehicles.csv").first_seen_s.tolist() for d in (a, c)]
+    departures = [pd.read_csv(d / "vehicles.csv", comment="#").first_seen_s.tolist()
+                  for d in (a, c)]
     assert departures[0] != departures[1]  # Poisson departures drawn from the seed
     for out, seed in ((a, 1), (c, 2)):
         assert json.loads((out / "summary.json").read_text())["seed"] == seed
         for stream in ("trace.parquet", "point_sources.parquet"):
             assert read_trace_metadata(out / stream)["seed"] == str(seed)
+        for table in ("vehicles.csv", "point_source_map.csv"):
+            assert f'# seed: "{seed}"' in (out / table).read_text().splitlines()[:10]
