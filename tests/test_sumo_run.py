@@ -1,7 +1,5 @@
 """The plugin in real SUMO: the B-double on Mount Ousley against the analytic profile (issue 3)."""
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -92,6 +90,18 @@ def test_accelerations_within_the_full_throttle_limit(plugin_run):
     assert np.all(truck.accel_ms2.to_numpy()[1:] <= np.maximum(limit, 0) + 1e-6)
 
 
-def _write(path: Path, text: str) -> Path:
-    path.write_text(text)
-    return path
+def test_band_columns_sum_to_the_total(tmp_path):
+    # --bands: the per-band sound power of every vehicle, A-weighted and summed, is total_dBA
+    from hvsumo.cli import main
+    from hvsumo.emission import a_weighted_total, band_frequencies
+    from hvsumo.trace import band_column
+
+    text = DEFAULT_SCENARIO.read_text().replace('trace = "trace.parquet"', 'trace = "trace.csv"')
+    text = text.replace('"../networks', f'"{DEFAULT_SCENARIO.parent.parent.as_posix()}/networks')
+    (tmp_path / "s.toml").write_text(text)
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "o"), "--bands",
+                 "--no-progress"]) == 0
+    trace = read_trace(tmp_path / "o" / "trace.csv")
+    bands = trace[[band_column(f) for f in band_frequencies()]].to_numpy()
+    assert np.allclose(a_weighted_total(bands), trace.total_dBA, atol=1e-9)
+    assert read_trace_metadata(tmp_path / "o" / "trace.csv")["seed"] == "42"
