@@ -79,6 +79,7 @@ def sumo_command(scenario: Scenario, net: Path, routes: Path, log: Path,
         "--collision.action", "warn", "--collision.check-junctions", "true",
         "--no-step-log", "true", "--duration-log.disable", "true",
         "--error-log", str(log),
+        *(["--start", "true", "--quit-on-end", "true"] if gui else []),
     ]
 
 
