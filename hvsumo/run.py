@@ -21,6 +21,7 @@ import pandas as pd
 
 from hvsumo import __version__
 from hvsumo.control import TruckController
+from hvsumo.emission import band_frequencies
 from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.network import NetworkLayout, network_for_profile
@@ -74,20 +75,28 @@ def run_metadata(scenario: Scenario, trucks: str) -> dict[str, str]:
 
 
 @contextlib.contextmanager
-def _sigterm_as_interrupt():
-    """Turn SIGTERM into KeyboardInterrupt for the block (main thread only)."""
+def _stop_on_signals():
+    """Yield an Event set by the first SIGINT (Ctrl-C) or SIGTERM; a second one interrupts.
+
+    The run loop checks the event between steps, so a stop never lands inside a write.
+    Only in the main thread (signal handlers cannot be installed elsewhere).
+    """
+    stop = threading.Event()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield stop
         return
 
     def handler(signum, frame):
-        raise KeyboardInterrupt
+        if stop.is_set():
+            raise KeyboardInterrupt
+        stop.set()
 
-    previous = signal.signal(signal.SIGTERM, handler)
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        yield stop
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, h in previous.items():
+            signal.signal(s, h)
 
 
 def _progress(total_s: float, enabled: bool | None):
@@ -140,44 +149,42 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     collisions = teleports = steps = 0
     partial = False
     started = time.perf_counter()
-    band_names = None
+    band_names = [band_column(f) for f in band_frequencies()] if spec.bands else []
     try:
-        with (_sigterm_as_interrupt(), _progress(scenario.duration_s, progress) as bar,
+        with (_stop_on_signals() as stop, _progress(scenario.duration_s, progress) as bar,
               TraceWriter(out / spec.trace, metadata) as trace,
               TraceWriter(out / spec.point_sources, metadata,
                           columns=POINT_SOURCE_COLUMNS) as sources):
-            try:
-                while sim.simulation.getTime() < scenario.duration_s - 1e-9:
-                    sim.simulationStep()
-                    steps += 1
-                    collisions += sim.simulation.getCollidingVehiclesNumber()
-                    teleports += sim.simulation.getStartingTeleportNumber()
-                    rows = controller.step()
-                    columns = rows.columns()
-                    if rows.bands_dB is not None:
-                        from hvsumo.emission import band_frequencies
-
-                        band_names = band_names or [band_column(f) for f in band_frequencies()]
-                        columns.update(zip(band_names, rows.bands_dB.T, strict=True))
-                    trace.append(columns)
-                    stats.add_step(rows.time_s, rows.vehicle_id, rows.vehicle_type,
-                                   rows.controlled, rows.speed)
-                    crossed = crossings.update(rows.time_s, rows.vehicle_id, rows.vehicle_type,
-                                               rows.chainage_m, columns)
-                    if crossed is not None and len(crossed):
-                        crossed["heavy"] = crossed["vehicle_type"].isin(heavy_types)
-                        sources.append({c: crossed[c].to_numpy() for c in POINT_SOURCE_COLUMNS})
-                        source_map.add(crossed)
-                        stats.add_sources(crossed)
-                        _keep_reference(crossed, reference, reference_rows, heavy_types)
-                    bar.update(round(rows.time_s) - bar.n)
-                    if sim.simulation.getMinExpectedNumber() == 0:
-                        break
-            except KeyboardInterrupt:
-                partial = True
-                raise
-    except KeyboardInterrupt:
-        pass
+            while sim.simulation.getTime() < scenario.duration_s - 1e-9:
+                if stop.is_set():
+                    partial = True
+                    trace.close(partial=True)
+                    sources.close(partial=True)
+                    break
+                sim.simulationStep()
+                steps += 1
+                collisions += sim.simulation.getCollidingVehiclesNumber()
+                teleports += sim.simulation.getStartingTeleportNumber()
+                rows = controller.step()
+                columns = rows.columns()
+                if band_names:
+                    columns.update(zip(band_names, rows.bands_dB.T, strict=True))
+                trace.append(columns)
+                stats.add_step(rows.time_s, rows.vehicle_id, rows.vehicle_type,
+                               rows.controlled, rows.speed)
+                crossed = crossings.update(rows.time_s, rows.vehicle_id, rows.vehicle_type,
+                                           rows.chainage_m, columns)
+                if crossed is not None and len(crossed):
+                    crossed["heavy"] = crossed["vehicle_type"].isin(heavy_types)
+                    sources.append({c: crossed[c].to_numpy() for c in POINT_SOURCE_COLUMNS})
+                    source_map.add(crossed)
+                    stats.add_sources(crossed)
+                    _keep_reference(crossed, reference, reference_rows, heavy_types)
+                bar.update(round(rows.time_s) - bar.n)
+                if sim.simulation.getMinExpectedNumber() == 0:
+                    break
+    except KeyboardInterrupt:  # a second Ctrl-C: the writers closed as partial on the way out
+        partial = True
     finally:
         with contextlib.suppress(Exception):
             sim.close()

@@ -305,7 +305,9 @@ class TraceWriter:
         """Write every buffered row out now (a Parquet row group, or fsync-ed CSV lines)."""
         if not self._chunks:
             return
-        table = self._table(self._chunks)
+        # taken off the buffer first: an interruption during the write cannot write them twice
+        chunks, self._chunks, self._buffered = self._chunks, [], 0
+        table = self._table(chunks)
         if self.format == "parquet":
             if self._parquet is None:
                 self._open_parquet(table.schema)
@@ -317,7 +319,6 @@ class TraceWriter:
             self._write_csv_bytes(sink.getvalue())
             self._csv_header_written = True
         self._rows_written += table.num_rows
-        self._chunks, self._buffered = [], 0
 
     def close(self, partial: bool = False) -> None:
         """Flush the rest and finalise the file; a second call does nothing.
