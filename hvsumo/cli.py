@@ -160,7 +160,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_compare)
 
+    from hvsumo.batch import add_batch_arguments, batch_command
     from hvsumo.network import add_build_network_arguments, build_network_command
+
+    p = sub.add_parser("batch", help="a fleet study over truck configurations (process pool "
+                                     "or Dask)")
+    add_batch_arguments(p)
+    p.set_defaults(func=batch_command)
 
     p = sub.add_parser("build-network", help="build a SUMO network with slopes from a profile")
     add_build_network_arguments(p)

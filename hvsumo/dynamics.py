@@ -292,10 +292,9 @@ class AccelerationCoefficients:
         """a [m/s²] at speed [m/s] on a grade of angle θ given as cos θ and sin θ."""
         v = np.asarray(speed, dtype=float)
         traction = self.traction(v)
-        resistance = self.k_drag * v * v
-        resistance += cos * (self.k_rolling * (self.c2_per_ms * v + self.c3))
-        resistance += sin * self.k_grade
-        return traction - resistance
+        drag = self.k_drag * v * v
+        rolling = cos * (self.k_rolling * (self.c2_per_ms * v + self.c3))
+        return traction - drag - rolling - sin * self.k_grade
 
 
 def crawl_speed(truck, grade: ArrayLike, iterations: int = 60) -> np.ndarray:

@@ -10,8 +10,6 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import signal
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +22,7 @@ from hvsumo.control import TruckController
 from hvsumo.emission import band_frequencies
 from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
+from hvsumo.interrupts import stop_on_signals
 from hvsumo.network import NetworkLayout, network_for_profile
 from hvsumo.pointsources import PointSourceCrossings, PointSourceMap
 from hvsumo.profile import GradeProfile
@@ -72,31 +71,6 @@ def run_metadata(scenario: Scenario, trucks: str) -> dict[str, str]:
         "seed": str(scenario.seed), "trucks": trucks,
         "hvsumo_version": __version__, "sumo_version": sumo_version(),
     }
-
-
-@contextlib.contextmanager
-def _stop_on_signals():
-    """Yield an Event set by the first SIGINT (Ctrl-C) or SIGTERM; a second one interrupts.
-
-    The run loop checks the event between steps, so a stop never lands inside a write.
-    Only in the main thread (signal handlers cannot be installed elsewhere).
-    """
-    stop = threading.Event()
-    if threading.current_thread() is not threading.main_thread():
-        yield stop
-        return
-
-    def handler(signum, frame):
-        if stop.is_set():
-            raise KeyboardInterrupt
-        stop.set()
-
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield stop
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
 
 
 def _progress(total_s: float, enabled: bool | None):
@@ -151,7 +125,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     started = time.perf_counter()
     band_names = [band_column(f) for f in band_frequencies()] if spec.bands else []
     try:
-        with (_stop_on_signals() as stop, _progress(scenario.duration_s, progress) as bar,
+        with (stop_on_signals() as stop, _progress(scenario.duration_s, progress) as bar,
               TraceWriter(out / spec.trace, metadata) as trace,
               TraceWriter(out / spec.point_sources, metadata,
                           columns=POINT_SOURCE_COLUMNS) as sources):

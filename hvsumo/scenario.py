@@ -93,7 +93,7 @@ class Scenario:
         return replace(self, trucks={**self.trucks, type_id: spec})
 
 
-class _Table:
+class TomlTable:
     """A TOML table being read: typed getters that name file and key, and a check for unknowns."""
 
     def __init__(self, data: dict, where: str, source: str):
@@ -137,7 +137,7 @@ def _kind_name(kind) -> str:
     return " or ".join(names.get(k, k.__name__) for k in kinds)
 
 
-def _resolve(base: Path, value: str, what: str, source: str, key: str) -> Path:
+def resolve_file(base: Path, value: str, what: str, source: str, key: str) -> Path:
     path = (base / value).resolve()
     if not path.is_file():
         raise InputError(f"{key}: {what} '{value}' not found (looked for {path})", source)
@@ -146,7 +146,7 @@ def _resolve(base: Path, value: str, what: str, source: str, key: str) -> Path:
 
 def truck_from_table(table: dict, where: str, source: str) -> TruckSpec:
     """A TruckSpec from ``preset = "..."`` plus any TruckSpec fields (a scenario or study table)."""
-    t = _Table(table, where, source)
+    t = TomlTable(table, where, source)
     name = t.get("preset", str, expect=f"a preset name: {', '.join(PRESETS)}")
     overrides = {k: v for k, v in table.items() if k != "preset"}
     for key in overrides:
@@ -171,11 +171,11 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(f"TOML syntax error: {err}", source) from None
-    root = _Table(data, "", source)
+    root = TomlTable(data, "", source)
     root.finish({"scenario", "trucks", "cars", "flows", "output"})
     base = path.parent
 
-    sc = _Table(data.get("scenario", {}), "scenario", source)
+    sc = TomlTable(data.get("scenario", {}), "scenario", source)
     name = sc.get("name", str, default=path.stem)
     duration = sc.get("duration_s", float, check=lambda v: v > 0, expect="a duration > 0 s")
     step = sc.get("step_s", float, default=0.5, check=lambda v: 0 < v <= 10,
@@ -190,22 +190,22 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     if (network is None) == (profile is None):
         raise InputError("scenario: expected exactly one of 'network' (a .net.xml) or "
                          "'profile' (a grade-profile CSV)", source)
-    network_path = _resolve(base, network, "network", source, "scenario.network") if network \
+    network_path = resolve_file(base, network, "network", source, "scenario.network") if network \
         else None
-    profile_path = _resolve(base, profile, "profile", source, "scenario.profile") if profile \
+    profile_path = resolve_file(base, profile, "profile", source, "scenario.profile") if profile \
         else None
     lanes = sc.get("lanes", int, default=2, check=lambda v: 1 <= v <= 6, expect="1 to 6 lanes")
     limit = sc.get("speed_limit_kmh", float, default=100.0, check=lambda v: 0 < v <= 200,
                    expect="a speed in (0, 200] km/h")
     sc.finish()
 
-    trucks_table = _Table(data.get("trucks", {}), "trucks", source)
+    trucks_table = TomlTable(data.get("trucks", {}), "trucks", source)
     trucks = {key: truck_from_table(value, f"trucks.{key}", source)
               for key, value in trucks_table.data.items()}
-    cars_table = _Table(data.get("cars", {}), "cars", source)
+    cars_table = TomlTable(data.get("cars", {}), "cars", source)
     cars = {}
     for key, value in cars_table.data.items():
-        car = _Table(value, f"cars.{key}", source)
+        car = TomlTable(value, f"cars.{key}", source)
         car.finish(set(CAR_VTYPE_ATTRIBUTES))
         for attr in car.data:
             car.get(attr, (str, float, int))
@@ -220,7 +220,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     flows = tuple(_flow(f, i, source, duration, [*trucks, *cars])
                   for i, f in enumerate(flows_data))
 
-    out = _Table(data.get("output", {}), "output", source)
+    out = TomlTable(data.get("output", {}), "output", source)
     trace = out.get("trace", str, default="trace.parquet",
                     check=lambda v: Path(v).suffix in (".parquet", ".csv"),
                     expect="a file name ending in .parquet or .csv")
@@ -245,7 +245,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
 
 
 def _flow(data: dict, index: int, source: str, duration: float, types: list[str]) -> Flow:
-    f = _Table(data, f"flows[{index}]", source)
+    f = TomlTable(data, f"flows[{index}]", source)
     vehicle = f.get("vehicle", str, expect="a key of [trucks] or [cars]")
     if vehicle not in types:
         raise f._err("vehicle", f"unknown vehicle type '{vehicle}'{near_match(vehicle, types)}; "

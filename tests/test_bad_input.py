@@ -127,7 +127,7 @@ def test_output_folder_that_cannot_be_written(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("command", [[], ["run"], ["profile"], ["compare"], ["presets"],
-                                     ["build-network"]])
+                                     ["build-network"], ["batch"]])
 def test_help_texts(capsys, command):
     with pytest.raises(SystemExit) as done:
         main([*command, "--help"])

@@ -104,3 +104,12 @@ def test_engine_load(bdouble):
     # at half the full-throttle acceleration (36 km/h on 3 %, below its 48 km/h crawl speed)
     a_full = full_throttle_acceleration(bdouble, 10.0, 0.03)
     assert a_full > 0 and 0 < engine_load(bdouble, 10.0, 0.03, 0.5 * a_full) < 1
+
+
+def test_crawl_speed_broadcasts_trucks_against_grades():
+    # (n, 1) trucks × (1, g) grades → (n, g), each entry its own truck and grade
+    trucks = [preset("semi-6"), preset("b-double-9")]
+    grades = np.array([0.0, 0.05, 0.08])
+    table = crawl_speed(stack_trucks(trucks, column=True), grades[None, :])
+    assert table.shape == (2, 3)
+    assert np.allclose(table[1], crawl_speed(trucks[1], grades))

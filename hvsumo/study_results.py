@@ -1,0 +1,348 @@
+"""The result rows of a fleet study's members: what each truck does on the road, and its noise.
+
+``results.parquet`` and ``results.csv``, one row per member (and seed, in sumo mode), sorted by
+``member_id`` (and ``seed``); units in the column names:
+
+========================== ======================================================================
+column                     meaning
+========================== ======================================================================
+member_id, name            the member's id and TruckSpec name (see :mod:`hvsumo.study`)
+mass_kg … max_speed_kmh    every numeric TruckSpec field (axles as an integer)
+kw_per_t                   power-to-mass ratio [kW/t]
+seed                       the SUMO seed (sumo mode only)
+crawl_kmh_<g>pct           crawl speed on each distinct grade g [%] of the profile: the balance
+                           speed of :func:`~hvsumo.dynamics.crawl_speed` (not capped by the
+                           truck's max speed; 0 if the truck cannot climb that grade)
+crawl_kmh_max_grade        the crawl speed on the steepest grade
+min_speed_kmh_max_grade    lowest speed of the truck's front on the steepest grade's segments:
+                           analytic, on the solver's grid; sumo, at the truck's point sources
+                           (0 if it stalled before them)
+time_s                     travel time of the truck's front over the road, 0 to the end (to where
+                           it stalled, if it did). Sumo mode: the first to last trace sample of the
+                           truck, plus the road before the first and after the last sample at the
+                           speeds measured there
+mean_speed_kmh             distance driven / time_s
+engine_dominated_m         length of road where the truck's engine L_WA exceeds its rolling L_WA:
+                           analytic, from :func:`~hvsumo.emission.vehicle_levels` with the
+                           engine load along the solver's grid (trapezoidal weights); sumo, point
+                           sources whose dominant part is the engine × their spacing
+mean_LWA_dBA, max_LWA_dBA  energetic mean (per unit length) and maximum of the truck's total L_WA
+                           along the road driven [dB(A)]
+stalled                    the truck came to a stop (analytic: FleetProfiles.stalled_at_m() ≥ 0;
+                           sumo: the run's vehicles table)
+car_delay_s                sumo mode only: total time lost by the cars, Σ over car vehicles of
+                           (time in the trace − distance driven / the highest speed the car
+                           reached). A car's own top speed stands for its free speed (SUMO draws
+                           a speed factor per car that its outputs do not record), so a car held
+                           back for its whole trip counts as a lower bound, and the scenario's
+                           baseline (dawdling, lane changes) is included: compare members. 0
+                           without cars.
+========================== ======================================================================
+
+In sumo mode the truck measured is the first vehicle of ``truck_type`` (the run's reference
+truck); a run whose truck neither reaches the end of the road nor stalls within the scenario's
+duration fails. No value is NaN or infinite: a run whose rows would hold one fails.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hvsumo.decibel import to_energy, to_level
+from hvsumo.dynamics import NUMERIC_FIELDS, TruckSpec, crawl_speed, stack_trucks
+from hvsumo.profile import GradeProfile, solve_fleet
+from hvsumo.study import Study
+from hvsumo.summary import STALL_SPEED
+
+#: Speed step of the sound-energy tables the analytic mode interpolates [m/s].
+LEVEL_TABLE_STEP = 0.01
+#: Decimals of a grade [%] in the crawl-speed column names.
+GRADE_DECIMALS = 2
+
+
+# the road: distinct grades and the steepest segments
+
+
+def study_profile(study: Study) -> GradeProfile:
+    """The grade profile of the study: its CSV (analytic) or its scenario's road (sumo)."""
+    if study.mode == "analytic":
+        return GradeProfile.from_csv(study.profile)
+    from hvsumo.network import NetworkLayout
+    from hvsumo.run import resolve_network, scenario_profile
+    from hvsumo.scenario import load_scenario
+
+    scenario = load_scenario(study.scenario)
+    return scenario_profile(scenario, NetworkLayout.from_net(resolve_network(scenario)))
+
+
+def distinct_grades_pct(profile: GradeProfile) -> np.ndarray:
+    """The profile's distinct segment grades [%], rounded to :data:`GRADE_DECIMALS`, ascending."""
+    return np.unique(np.round(100.0 * profile.grades, GRADE_DECIMALS)) + 0.0  # no -0
+
+
+def crawl_column(grade_pct: float) -> str:
+    """Result column of the crawl speed on *grade_pct* [%], e.g. ``crawl_kmh_8.6pct``."""
+    return f"crawl_kmh_{grade_pct:g}pct"
+
+
+def steepest_segments(profile: GradeProfile) -> list[tuple[float, float]]:
+    """(start, end) chainages [m] of the segments with the steepest (rounded) grade."""
+    grades = np.round(100.0 * profile.grades, GRADE_DECIMALS)
+    steepest = grades == grades.max()
+    return list(zip(profile.chainage_m[:-1][steepest], profile.chainage_m[1:][steepest],
+                    strict=True))
+
+
+def _on_segments(x: np.ndarray, segments: list[tuple[float, float]]) -> np.ndarray:
+    """Whether each chainage *x* [m] lies on one of *segments*."""
+    return np.any([(x >= start) & (x <= end) for start, end in segments], axis=0)
+
+
+# --------------------------------------------------------------------------------------------
+# result rows: the columns every mode shares
+
+
+def truck_columns(member_ids: list[str], specs: list[TruckSpec]) -> dict[str, np.ndarray]:
+    """member_id, name, every numeric TruckSpec field (axles int) and kw_per_t of *specs*."""
+    columns = {"member_id": np.array(member_ids, object),
+               "name": np.array([s.name for s in specs], object)}
+    for name in NUMERIC_FIELDS:
+        values = np.array([getattr(s, name) for s in specs], float)
+        columns[name] = values.astype(np.int64) if name == "axles" else values
+    columns["kw_per_t"] = np.array([s.power_to_mass_kw_per_t for s in specs], float)
+    return columns
+
+
+def crawl_columns(specs: list[TruckSpec], profile: GradeProfile) -> dict[str, np.ndarray]:
+    """``crawl_kmh_<g>pct`` per distinct grade, and ``crawl_kmh_max_grade`` [km/h]."""
+    grades = distinct_grades_pct(profile)
+    kmh = 3.6 * crawl_speed(stack_trucks(specs, column=True), grades[None, :] / 100.0)
+    columns = {crawl_column(g): kmh[:, i] for i, g in enumerate(grades)}
+    columns["crawl_kmh_max_grade"] = kmh[:, -1]
+    return columns
+
+
+def check_finite(rows: pd.DataFrame) -> pd.DataFrame:
+    """*rows*, or ValueError naming the first column and member holding NaN or ±inf."""
+    numeric = rows.select_dtypes("number")
+    bad = ~np.isfinite(numeric.to_numpy(float))
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(f"non-finite {numeric.columns[j]} for {rows.member_id.iloc[i]}")
+    return rows
+
+
+# --------------------------------------------------------------------------------------------
+# analytic mode: a chunk of members through the vectorised solver
+
+
+def analytic_rows(member_ids: list[str], specs: list[TruckSpec], profile: GradeProfile,
+                  v0: float, step_m: float) -> pd.DataFrame:
+    """The result rows of members solved together along *profile*.
+
+    Parameters
+    ----------
+    member_ids : list of str
+    specs : list of TruckSpec
+    profile : GradeProfile
+    v0 : float
+        Entry speed [m/s] (capped at each truck's max speed).
+    step_m : float
+        Integration step [m].
+    """
+    sol = solve_fleet(specs, profile, v0, step_m)
+    # one row per truck in memory (the solver fills columns): every reduction below runs along rows
+    sol = replace(sol, speed=np.ascontiguousarray(sol.speed),
+                  full_throttle=np.ascontiguousarray(sol.full_throttle))
+    x, speed = sol.chainage_m, sol.speed
+    stalled_at = sol.stalled_at_m()
+    stalled = stalled_at >= 0
+    reach = np.where(stalled, stalled_at, profile.length_m)     # distance driven [m]
+    reached = x[None, :] <= reach[:, None]
+    weight = _trapezoid_weights(x)[None, :] * reached             # road per grid point [m]
+    time_s = sol.time_s()[:, -1]
+    rolling, engine = _energies_along(speed, _engine_load(sol), [s.axles for s in specs])
+    energy = rolling + engine                                     # of the total L_WA
+    steep = _steepest_points(profile, x)
+    measured = {
+        "min_speed_kmh_max_grade": 3.6 * speed[:, steep].min(axis=1),
+        "time_s": time_s,
+        "mean_speed_kmh": 3.6 * reach / np.where(time_s > 0, time_s, np.inf),
+        "engine_dominated_m": np.sum(weight * (engine > rolling), axis=1),
+        "mean_LWA_dBA": to_level(np.sum(weight * energy, axis=1) / np.sum(weight, axis=1)),
+        "max_LWA_dBA": to_level(np.max(np.where(reached, energy, 0.0), axis=1)),
+        "stalled": stalled,
+    }
+    return pd.DataFrame({**truck_columns(member_ids, specs), **crawl_columns(specs, profile),
+                         **measured})
+
+
+def _steepest_points(profile: GradeProfile, x: np.ndarray) -> np.ndarray:
+    """Whether each grid chainage *x* [m] is on a steepest segment (at least the point nearest
+    the first one's start, for a segment shorter than the step)."""
+    segments = steepest_segments(profile)
+    on = _on_segments(x, segments)
+    if not on.any():
+        on[np.argmin(np.abs(x - segments[0][0]))] = True
+    return on
+
+
+def _trapezoid_weights(x: np.ndarray) -> np.ndarray:
+    """Length of road [m] each grid point stands for: half the cells on either side."""
+    dx = np.diff(x)
+    return np.concatenate([[0.0], dx / 2]) + np.concatenate([dx / 2, [0.0]])
+
+
+def _engine_load(sol) -> np.ndarray:
+    """Engine load along the solver's profiles [-], shape (n_trucks, n_x).
+
+    What :func:`~hvsumo.dynamics.engine_load` gives with the profiles' own grade and
+    acceleration, evaluated only where it can differ from 1: at full throttle (standing stalled
+    included) the load is 1; where a truck holds its max speed (acceleration 0) it is the load of
+    the resistances, from the chord grade under the truck there.
+    """
+    from hvsumo.dynamics import AccelerationCoefficients, engine_load
+
+    load = np.ones(sol.speed.shape)
+    rows, cols = np.nonzero(~sol.full_throttle)
+    if len(rows):
+        fleet = stack_trucks(sol.trucks)
+        grade = sol.profile.chord_grade(sol.chainage_m[cols], fleet.length_m[rows])
+        load[rows, cols] = engine_load(AccelerationCoefficients.of(fleet).take(rows),
+                                       sol.speed[rows, cols], grade, 0.0)
+    return load
+
+
+def _energies_along(speed: np.ndarray, load: np.ndarray,
+                    axles: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Rolling and engine sound energy 10^(L_WA/10) of heavy vehicles along their profiles.
+
+    :func:`~hvsumo.emission.vehicle_levels` evaluates 27 bands per point, too slow for millions
+    of points. For a number of axles its rolling energy is a smooth function of speed alone and
+    its engine energy is linear in the engine load between load 0 and load 1, so both are
+    tabulated from it against speed every :data:`LEVEL_TABLE_STEP` (at loads 0 and 1) and
+    interpolated (error < 1e-3 dB, < 1e-4 dB above 3 m/s).
+
+    Parameters
+    ----------
+    speed : numpy.ndarray
+        Speed [m/s], shape (n_trucks, n_x).
+    load : numpy.ndarray
+        Engine load [-] in [0, 1], shape (n_trucks, n_x).
+    axles : list of int
+        Axles of each truck.
+
+    Returns
+    -------
+    rolling, engine : numpy.ndarray
+        Energies relative to 1 pW [-], shape (n_trucks, n_x).
+    """
+    from hvsumo.emission import vehicle_levels
+
+    top = max(float(speed.max()), 1.0)
+    grid = np.linspace(0.0, top, int(np.ceil(top / LEVEL_TABLE_STEP)) + 1)
+    heavy = np.ones(len(grid), bool)
+    rolling, engine = np.empty_like(speed), np.empty_like(speed)
+    axles = np.asarray(axles)
+    for n in np.unique(axles):
+        rows = axles == n
+        rolling_level, no_load_level, _, _ = vehicle_levels(grid, heavy, n, 0.0)
+        rolling_table, no_load_table = to_energy(rolling_level), to_energy(no_load_level)
+        full_load_table = to_energy(vehicle_levels(grid, heavy, n, 1.0)[1])
+        v, w = speed[rows], load[rows]
+        rolling[rows] = np.interp(v, grid, rolling_table)
+        engine[rows] = ((1.0 - w) * np.interp(v, grid, no_load_table)
+                        + w * np.interp(v, grid, full_load_table))
+    return rolling, engine
+
+
+# --------------------------------------------------------------------------------------------
+# sumo mode: one scenario run of a member
+
+
+def sumo_rows(member_id: str, spec: TruckSpec, seed: int, scenario_path: str, truck_type: str,
+              profile: GradeProfile, run_dir: Path) -> pd.DataFrame:
+    """Run the scenario with *truck_type* replaced by *spec* and return its one result row."""
+    from hvsumo.run import run_scenario
+    from hvsumo.scenario import load_scenario
+    from hvsumo.trace import read_trace
+
+    scenario = load_scenario(scenario_path).with_truck(truck_type, spec)
+    scenario = replace(scenario, seed=seed,
+                       output=replace(scenario.output, figures=False, bands=False))
+    result = run_scenario(scenario, run_dir, progress=False)
+    trace = read_trace(run_dir / scenario.output.trace)
+    measured = _truck_measures(result, trace, truck_type, profile, scenario)
+    measured["car_delay_s"] = _car_delay(trace[trace.vehicle_type.isin(list(scenario.cars))])
+    return pd.DataFrame({**truck_columns([member_id], [spec]), "seed": np.array([seed]),
+                         **crawl_columns([spec], profile),
+                         **{k: np.array([v]) for k, v in measured.items()}})
+
+
+def _truck_measures(result, trace: pd.DataFrame, truck_type: str, profile: GradeProfile,
+                    scenario) -> dict:
+    """The measured columns of the run's reference truck of *truck_type* (see the module)."""
+    sources = result.reference_trucks.get(truck_type)
+    if sources is None or not len(sources):
+        raise RuntimeError(f"no vehicle of truck type '{truck_type}' crossed a point source")
+    vehicle = sources.vehicle_id.iloc[0]
+    truck = trace[trace.vehicle_id == vehicle].sort_values("time_s")
+    stalled = bool(result.vehicles.set_index("vehicle_id").loc[vehicle, "stalled"])
+    spacing = scenario.output.point_spacing_m
+    if stalled:  # what it drove up to its first stop
+        stop = truck.time_s[truck.speed_kmh < 3.6 * STALL_SPEED].iloc[0]
+        truck, sources = truck[truck.time_s <= stop], sources[sources.time_s <= stop]
+    elif truck.chainage_m.iloc[-1] < profile.length_m - spacing:
+        raise RuntimeError(f"truck {vehicle} did not reach the end of the road within "
+                           f"duration_s = {scenario.duration_s:g} s; lengthen the scenario")
+    distance = truck.chainage_m.iloc[-1] if stalled else profile.length_m
+    time_s = _section_time(truck, distance)
+    level = sources.total_dBA.to_numpy(float)
+    return {
+        "min_speed_kmh_max_grade": _min_speed_on_steepest(sources, truck, profile, stalled),
+        "time_s": time_s,
+        "mean_speed_kmh": 3.6 * distance / time_s,
+        "engine_dominated_m": spacing * float((sources.dominant == "engine").sum()),
+        "mean_LWA_dBA": float(to_level(np.mean(to_energy(level)))),
+        "max_LWA_dBA": float(level.max()),
+        "stalled": stalled,
+    }
+
+
+def _section_time(truck: pd.DataFrame, distance: float) -> float:
+    """Time [s] of the truck's front from chainage 0 to *distance* [m]: its first to last trace
+    sample, and the road before and after them at the speeds measured there."""
+    x, t = truck.chainage_m.to_numpy(float), truck.time_s.to_numpy(float)
+    v = np.maximum(truck.speed_kmh.to_numpy(float) / 3.6, STALL_SPEED)
+    return float(t[-1] - t[0] + x[0] / v[0] + max(distance - x[-1], 0.0) / v[-1])
+
+
+def _min_speed_on_steepest(sources: pd.DataFrame, truck: pd.DataFrame, profile: GradeProfile,
+                           stalled: bool) -> float:
+    """Lowest speed [km/h] at the point sources on the steepest segments (0 if the truck stopped
+    before them; its trace speed at the end of the first, if no source lies on them)."""
+    segments = steepest_segments(profile)
+    on = sources[_on_segments(sources.source_m.to_numpy(), segments)]
+    if len(on):
+        return float(on.speed_kmh.min())
+    if stalled:
+        return 0.0
+    return float(np.interp(segments[0][1], truck.chainage_m, truck.speed_kmh))
+
+
+def _car_delay(cars: pd.DataFrame) -> float:
+    """Σ over cars of time in the trace − distance driven / highest speed reached [s]."""
+    cars = cars[np.isfinite(cars.chainage_m.to_numpy(float))]
+    if not len(cars):
+        return 0.0
+    g = cars.sort_values("time_s").groupby("vehicle_id")
+    duration = g.time_s.last() - g.time_s.first()
+    distance = g.chainage_m.last() - g.chainage_m.first()
+    top = g.speed_kmh.max().to_numpy() / 3.6
+    free_time = distance.to_numpy() / np.where(top > 0, top, np.inf)
+    return float(np.sum(duration.to_numpy() - free_time))
+
