@@ -10,8 +10,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from hvsumo.errors import InputError, SimulationError
 
 #: The bundled default grade profile.
@@ -31,32 +29,18 @@ def _presets(args) -> int:
     return 0
 
 
-def profile_table(truck, profile, v0_kmh: float, step_m: float = 1.0):
-    """The analytic speed profile with the truck's engine load and rolling, engine and total
-    L_WA [dB(A)]."""
-    from hvsumo.dynamics import engine_load
-    from hvsumo.emission import vehicle_levels
-    from hvsumo.profile import speed_profile
-
-    df = speed_profile(truck, profile, v0_kmh / 3.6, step_m)
-    v = df.speed_kmh.to_numpy() / 3.6
-    load = engine_load(truck, v, df.grade_pct.to_numpy() / 100, df.accel_ms2.to_numpy())
-    rolling, engine, total, _ = vehicle_levels(v, np.ones(len(df), bool), truck.axles, load)
-    return df.assign(engine_load=load, rolling_dBA=rolling, engine_dBA=engine, total_dBA=total)
-
-
 def _profile(args) -> int:
     from hvsumo import plots
     from hvsumo.files import check_writable, write_table
     from hvsumo.fleet import preset
-    from hvsumo.profile import GradeProfile
+    from hvsumo.profile import GradeProfile, noise_profile
 
     truck = preset(args.truck)
     profile = GradeProfile.from_csv(args.grade_profile)
     if not 0 <= args.v0_kmh <= 200:
         raise InputError(f"--v0-kmh: expected a speed in [0, 200] km/h, got {args.v0_kmh:g}")
     out = Path(args.out)
-    df = profile_table(truck, profile, args.v0_kmh, args.step_m)
+    df = noise_profile(truck, profile, args.v0_kmh / 3.6, args.step_m)
     check_writable(out.parent)
     write_table(out, df)
     fig1 = plots.figure_levels_vs_speed(out.parent / "fig1_levels_vs_speed.png", truck.axles)

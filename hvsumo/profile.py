@@ -20,9 +20,11 @@ from numpy.typing import ArrayLike
 from hvsumo.dynamics import (
     AccelerationCoefficients,
     TruckSpec,
+    engine_load,
     full_throttle_acceleration,
     stack_trucks,
 )
+from hvsumo.emission import vehicle_levels
 from hvsumo.errors import InputError
 
 #: Steepest grade a profile may hold [-] (30 %: beyond any road a truck drives).
@@ -335,3 +337,30 @@ def speed_profile(truck: TruckSpec, profile: GradeProfile, v0: float,
     stalled = float(sol.stalled_at_m()[0])
     df.attrs["stalled_at_m"] = stalled if stalled >= 0 else None
     return df
+
+
+def noise_profile(truck: TruckSpec, profile: GradeProfile, v0: float,
+                  step_m: float = 1.0) -> pd.DataFrame:
+    """:func:`speed_profile` with the truck's engine load and its noise along the profile.
+
+    Parameters
+    ----------
+    truck : TruckSpec
+    profile : GradeProfile
+    v0 : float
+        Entry speed [m/s].
+    step_m : float
+        Integration step [m].
+
+    Returns
+    -------
+    pandas.DataFrame
+        The columns of :func:`speed_profile`, and engine_load [-] (:func:`~hvsumo.dynamics.
+        engine_load`), rolling_dBA, engine_dBA and total_dBA (:func:`~hvsumo.emission.
+        vehicle_levels`), the same functions the SUMO run uses.
+    """
+    df = speed_profile(truck, profile, v0, step_m)
+    v = df.speed_kmh.to_numpy() / 3.6
+    load = engine_load(truck, v, df.grade_pct.to_numpy() / 100, df.accel_ms2.to_numpy())
+    rolling, engine, total, _ = vehicle_levels(v, np.ones(len(df), bool), truck.axles, load)
+    return df.assign(engine_load=load, rolling_dBA=rolling, engine_dBA=engine, total_dBA=total)

@@ -25,7 +25,7 @@ from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.network import NetworkLayout, network_for_profile
 from hvsumo.pointsources import PointSourceCrossings, PointSourceMap
-from hvsumo.profile import GradeProfile
+from hvsumo.profile import GradeProfile, noise_profile
 from hvsumo.scenario import Scenario
 from hvsumo.simulation import start, sumo_command, write_demand
 from hvsumo.summary import VehicleStats
@@ -212,7 +212,6 @@ def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
                       reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame) -> list:
     """The paper's Figures 1-3 from the run, and the point-source map of the stream."""
     from hvsumo import plots
-    from hvsumo.cli import profile_table
 
     written = []
     first_type = next(iter(scenario.trucks), None)
@@ -224,7 +223,7 @@ def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
         for type_id, df in reference_trucks.items():
             spec = scenario.trucks[type_id]
             v0 = df.speed_kmh.iloc[0] if len(df) else spec.max_speed_kmh
-            runs[f"{type_id}: analytic"] = profile_table(spec, profile, min(v0, 200))
+            runs[f"{type_id}: analytic"] = noise_profile(spec, profile, min(v0, 200) / 3.6)
             runs[f"{type_id}: SUMO ({df.vehicle_id.iloc[0]})"] = df.rename(
                 columns={"source_m": "chainage_m"})
         written.append(plots.figure_grade_speed(out / "fig2_grade_speed.png", runs))

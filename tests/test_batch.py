@@ -26,8 +26,8 @@ from hvsumo.batch import (
     batch_command,
     run_batch,
 )
-from hvsumo.cli import profile_table
 from hvsumo.decibel import energetic_mean
+from hvsumo.profile import noise_profile
 from hvsumo.study import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -138,7 +138,7 @@ def test_analytic_rows_match_the_single_truck_profile(sweep, mount_ousley):
     for member_id in ("sweep-0000", "sweep-0125"):
         spec = dict(study.members)[member_id]
         row = result.results.set_index("member_id").loc[member_id]
-        exact = profile_table(spec, mount_ousley, 100.0)
+        exact = noise_profile(spec, mount_ousley, 100.0 / 3.6)
         steep = exact[(exact.chainage_m >= 3300) & (exact.chainage_m <= 4300)]
         assert row.min_speed_kmh_max_grade == pytest.approx(steep.speed_kmh.min(), abs=1e-9)
         assert row.time_s == pytest.approx(exact.time_s.iloc[-1], rel=1e-12)
