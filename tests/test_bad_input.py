@@ -49,6 +49,10 @@ SCENARIO_CASES = {
     "missing network file": (_edit(NET, "nowhere.net.xml"), "scenario.network: network"),
     "network and profile": (_edit("seed = 1", 'seed = 1\nprofile = "p.csv"'),
                             "exactly one of 'network'"),
+    "missing profile file": (_edit(f'network = "{NET}"', 'profile = "nowhere.csv"'),
+                             "scenario.profile: profile 'nowhere.csv' not found"),
+    "step_method unknown": (_edit("seed = 1", 'seed = 1\nstep_method = "rk4"'),
+                            "scenario.step_method: expected 'euler' or 'ballistic'"),
     "unknown preset": (_edit('preset = "b-double-9"', 'preset = "b-dubble-9"'),
                        "trucks.bdouble.preset: unknown truck preset 'b-dubble-9' "
                        "(did you mean 'b-double-9'?)"),
@@ -155,3 +159,12 @@ def test_sumo_refusing_the_demand_surfaces_its_message(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1
     assert "SUMO refused the run: Error: Invalid Car-Following-Model Attribute accel" in err
+
+
+def test_run_into_a_folder_that_cannot_be_written(tmp_path, capsys):
+    (tmp_path / "file").write_text("")
+    path = tmp_path / "s.toml"
+    path.write_text(GOOD)
+    assert main(["run", str(path), "--out", str(tmp_path / "file" / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "output folder cannot be written" in err
