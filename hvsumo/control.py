@@ -154,7 +154,8 @@ class TruckController:
             for r, v in zip(rows, v_next.tolist(), strict=True):
                 v_api.setSpeed(ids[r], v)
                 self._command[ids[r]] = v
-        axles = np.where(heavy, self._axles[np.maximum(truck_index, 0)], 4) if n else np.zeros(0)
+        axles = np.full(n, 4.0)  # (cars: unused by their category 1 rolling noise)
+        axles[heavy] = self._axles[truck_index[heavy]]
         rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, load, self.bands)
         return StepRows(
             time_s=self.sim.simulation.getTime(),
@@ -162,5 +163,4 @@ class TruckController:
             controlled=controlled, chainage_m=self.layout.chainage(road, lane_pos),
             x_m=xyz[:, 0], y_m=xyz[:, 1], z_m=xyz[:, 2], lane=lane, grade=grade, speed=speed,
             accel=accel, full_throttle=full_throttle, engine_load=load, rolling_dBA=rolling,
-            engine_dBA=engine,
-            total_dBA=total, bands_dB=bands)
+            engine_dBA=engine, total_dBA=total, bands_dB=bands)

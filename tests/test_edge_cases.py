@@ -89,3 +89,16 @@ def test_start_from_rest_is_traction_limited(tmp_path):
     expected = np.interp(travelled, analytic.chainage_m, analytic.speed_kmh)
     assert trace.speed_kmh.iloc[0] < 1.0 and travelled.iloc[-1] > 1800
     assert np.max(np.abs(trace.speed_kmh - expected)[travelled > 20]) < 1.5
+
+
+def test_cars_only_scenario(tmp_path):
+    # no [trucks] at all: every vehicle is SUMO-driven and emits Nord2000 category 1 noise
+    (tmp_path / "profile.csv").write_text("start_m,end_m,grade_pct\n0,1000,4\n")
+    (tmp_path / "s.toml").write_text('[scenario]\nprofile = "profile.csv"\nduration_s = 60\n'
+                                     '[cars.car]\n[[flows]]\nvehicle = "car"\n'
+                                     'vehs_per_hour = 1200\n[output]\nfigures = false\n')
+    result = run_scenario(load_scenario(tmp_path / "s.toml"), tmp_path / "out", progress=False,
+                          cache_dir=tmp_path / "cache")
+    trace = read_trace(tmp_path / "out" / "trace.parquet")
+    assert len(trace) and not trace.controlled.any() and result.summary["collisions"] == 0
+    assert (trace.engine_load == 0).all() and np.isfinite(trace.total_dBA).all()
