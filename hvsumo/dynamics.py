@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from types import SimpleNamespace
 
 import numpy as np
@@ -128,10 +128,6 @@ class TruckSpec:
     def max_speed(self) -> float:
         """Cruise speed [m/s]."""
         return self.max_speed_kmh / 3.6
-
-    def to_dict(self) -> dict:
-        """The fields as a plain dict."""
-        return asdict(self)
 
 
 #: The numeric fields of TruckSpec, in declaration order.

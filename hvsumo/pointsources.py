@@ -94,8 +94,8 @@ class PointSourceCrossings:
 
     A vehicle that is absent from a step has left: its state is dropped, and if its id comes back
     its first sample starts afresh. Sources before a vehicle's first sample (it departs at
-    chainage = its length, or enters mid-way) get no row from it; nothing is extrapolated, and
-    :meth:`finish` emits nothing. State is one sample per active vehicle.
+    chainage = its length, or enters mid-way) get no row from it; nothing is extrapolated.
+    State is one sample per active vehicle.
     """
 
     def __init__(self, spacing_m: float, length_m: float,
@@ -103,9 +103,6 @@ class PointSourceCrossings:
         self.source_m = source_positions(spacing_m, length_m)
         self.value_columns = tuple(value_columns)
         self._dominant = {"engine_dBA", "rolling_dBA"} <= set(self.value_columns)
-        self._reset()
-
-    def _reset(self) -> None:
         self._ids: pd.Index | None = None
         self._chainage = np.empty(0)
         self._values = np.empty((0, len(self.value_columns)))
@@ -204,11 +201,6 @@ class PointSourceCrossings:
             rolling = v[:, self.value_columns.index("rolling_dBA")]
             out["dominant"] = np.where(engine > rolling, "engine", "rolling")
         return pd.DataFrame(out)
-
-    def finish(self) -> None:
-        """End of the run: drop all state; nothing is extrapolated, so no rows are returned."""
-        self._reset()
-
 
 class PointSourceMap:
     """Per point source and period, statistics of the pass-bys fed as crossing rows.

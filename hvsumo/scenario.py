@@ -81,10 +81,6 @@ class Scenario:
     output: OutputSpec
     text: str = field(repr=False, default="")
 
-    @property
-    def vehicle_types(self) -> list[str]:
-        return [*self.trucks, *self.cars]
-
     def with_truck(self, type_id: str, spec: TruckSpec) -> Scenario:
         """A copy whose truck type *type_id* is *spec* (for fleet studies)."""
         if type_id not in self.trucks:

@@ -94,3 +94,16 @@ def test_vehicle_levels_engine_between_part_load_and_full_throttle():
     assert np.allclose(a_weighted_total(bands), total)  # the spectra sum to the totals
     half = vehicle_levels(v[:1], heavy[:1], 9, 0.5)[1][0]
     assert engine[1] < half < engine[0]
+
+
+def test_a_weighting_matches_the_iec_61672_formula():
+    # IEC 61672-1 Eq. (E.6): A(f) = 20·lg(12194² f⁴ / ((f² + 20.6²) √((f² + 107.7²)(f² + 737.9²))
+    # (f² + 12194²))) + 2.00 dB, at the exact base-10 band centre frequencies; table to 0.1 dB
+    from hvsumo.emission import a_weighting
+
+    f = 1000.0 * 10 ** (np.arange(-16, 11) / 10)
+    f2 = f * f
+    ra = 12194**2 * f2**2 / ((f2 + 20.6**2) * np.sqrt((f2 + 107.7**2) * (f2 + 737.9**2))
+                             * (f2 + 12194**2))
+    assert np.allclose(a_weighting(), 20 * np.log10(ra) + 2.0, atol=0.1)
+    assert a_weighting()[band_frequencies() == 1000] == 0.0

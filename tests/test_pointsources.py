@@ -61,7 +61,7 @@ def test_constant_speed_crosses_every_source_once_exactly():
     assert list(rows.columns) == ["time_s", "vehicle_id", "vehicle_type", "source_m", "speed_kmh",
                                   "grade_pct", "rolling_dBA", "engine_dBA", "total_dBA",
                                   "dominant"]
-    assert crossings.finish() is None and crossings.n_active == 0
+    assert crossings.n_active == 1  # state: the one active vehicle's last sample
 
 
 def test_sources_before_the_first_sample_get_no_row():
