@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hvsumo.dynamics import (
+    STALL_SPEED,
     AccelerationCoefficients,
     TruckSpec,
     engine_load,
@@ -51,6 +52,7 @@ class StepRows:
     accel: np.ndarray
     full_throttle: np.ndarray
     engine_load: np.ndarray
+    stalled: np.ndarray
     rolling_dBA: np.ndarray
     engine_dBA: np.ndarray
     total_dBA: np.ndarray
@@ -139,6 +141,7 @@ class TruckController:
         heavy = truck_index >= 0
         controlled = heavy & self.control
         full_throttle = np.zeros(n, bool)
+        stalled = np.zeros(n, bool)
         load = np.zeros(n)
         if controlled.any():
             rows = np.flatnonzero(controlled)
@@ -148,6 +151,8 @@ class TruckController:
             v_next, needs_throttle = full_throttle_step(
                 coefficients, speed[rows], grade[rows], self.step_s, self._max_speed[index],
                 self.ballistic)
+            # stalled: standing, and the engine cannot pull it away on this grade
+            stalled[rows] = (speed[rows] < STALL_SPEED) & (v_next <= speed[rows])
             previous = np.array([self._command.get(ids[r], np.inf) for r in rows])
             held_back = speed[rows] < previous - HELD_BACK_TOLERANCE
             full_throttle[rows] = needs_throttle & ~held_back
@@ -162,5 +167,6 @@ class TruckController:
             vehicle_id=np.array(ids, dtype=object), vehicle_type=vehicle_type, heavy=heavy,
             controlled=controlled, chainage_m=self.layout.chainage(road, lane_pos),
             x_m=xyz[:, 0], y_m=xyz[:, 1], z_m=xyz[:, 2], lane=lane, grade=grade, speed=speed,
-            accel=accel, full_throttle=full_throttle, engine_load=load, rolling_dBA=rolling,
+            accel=accel, full_throttle=full_throttle, engine_load=load, stalled=stalled,
+            rolling_dBA=rolling,
             engine_dBA=engine, total_dBA=total, bands_dB=bands)

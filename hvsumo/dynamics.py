@@ -27,6 +27,8 @@ GRAVITY = 9.80665
 ALTITUDE_COEFFICIENT = 8.5e-5
 #: Speed below which the tractive force is the traction (adhesion) limit [m/s].
 _TINY_SPEED = 1e-9
+#: A truck slower than this that cannot accelerate on its grade has stalled [m/s].
+STALL_SPEED = 0.1
 
 
 @dataclass(frozen=True)

@@ -233,8 +233,13 @@ class FleetProfiles:
         return np.concatenate([np.zeros((len(self.speed), 1)), np.cumsum(dt, axis=1)], axis=1)
 
     def stalled_at_m(self) -> np.ndarray:
-        """Chainage where each truck came to a stop [m], or -1 where it never did, shape (n,)."""
-        stopped = self.speed <= 0
+        """Chainage where each truck came to a stop [m], or -1 where it never did, shape (n,).
+
+        A truck has stopped where its speed is 0 and stays 0 over the next step (a standing
+        start that pulls away is not a stop).
+        """
+        still = self.speed <= 0
+        stopped = still & np.concatenate([still[:, 1:], still[:, -1:]], axis=1)
         first = np.argmax(stopped, axis=1)
         return np.where(stopped.any(axis=1), self.chainage_m[first], -1.0)
 

@@ -145,7 +145,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
                     columns.update(zip(band_names, rows.bands_dB.T, strict=True))
                 trace.append(columns)
                 stats.add_step(rows.time_s, rows.vehicle_id, rows.vehicle_type,
-                               rows.controlled, rows.speed)
+                               rows.controlled, rows.speed, rows.stalled)
                 crossed = crossings.update(rows.time_s, rows.vehicle_id, rows.vehicle_type,
                                            rows.chainage_m, columns)
                 if crossed is not None and len(crossed):

@@ -53,10 +53,9 @@ import numpy as np
 import pandas as pd
 
 from hvsumo.decibel import to_energy, to_level
-from hvsumo.dynamics import NUMERIC_FIELDS, TruckSpec, crawl_speed, stack_trucks
+from hvsumo.dynamics import NUMERIC_FIELDS, STALL_SPEED, TruckSpec, crawl_speed, stack_trucks
 from hvsumo.profile import GradeProfile, solve_fleet
 from hvsumo.study import Study
-from hvsumo.summary import STALL_SPEED
 
 #: Speed step of the sound-energy tables the analytic mode interpolates [m/s].
 LEVEL_TABLE_STEP = 0.01
@@ -294,7 +293,8 @@ def _truck_measures(result, trace: pd.DataFrame, truck_type: str, profile: Grade
     stalled = bool(result.vehicles.set_index("vehicle_id").loc[vehicle, "stalled"])
     spacing = scenario.output.point_spacing_m
     if stalled:  # what it drove up to its first stop
-        stop = truck.time_s[truck.speed_kmh < 3.6 * STALL_SPEED].iloc[0]
+        moving = truck.speed_kmh >= 3.6 * STALL_SPEED
+        stop = truck.time_s[moving.cummax() & ~moving].iloc[0]
         truck, sources = truck[truck.time_s <= stop], sources[sources.time_s <= stop]
     elif truck.chainage_m.iloc[-1] < profile.length_m - spacing:
         raise RuntimeError(f"truck {vehicle} did not reach the end of the road within "

@@ -7,9 +7,6 @@ import pandas as pd
 
 from hvsumo.decibel import to_energy, to_level
 
-#: A controlled truck slower than this has stalled [m/s].
-STALL_SPEED = 0.1
-
 
 class VehicleStats:
     """Per vehicle: type, first and last time seen, speeds, and its point-source noise.
@@ -21,7 +18,7 @@ class VehicleStats:
     """
 
     _FLOAT = ("first_s", "last_s", "min_speed", "speed_sum", "samples", "energy_sum",
-              "sources", "engine_sources", "max_LWA")
+              "sources", "engine_sources", "max_LWA", "stalled")
 
     def __init__(self, spacing_m: float):
         self.spacing_m = spacing_m
@@ -45,8 +42,8 @@ class VehicleStats:
                 self._a[name] = np.concatenate([arr, np.full(grow - len(arr), fill)])
         return np.fromiter((slot[v] for v in ids), np.intp, len(ids))
 
-    def add_step(self, time_s: float, ids, types, controlled, speed) -> None:
-        """One step of every vehicle in the network: speed [m/s]."""
+    def add_step(self, time_s: float, ids, types, controlled, speed, stalled) -> None:
+        """One step of every vehicle in the network: speed [m/s], stalled (bool)."""
         if not len(ids):
             return
         s = self._slots(ids, types, controlled)
@@ -56,6 +53,7 @@ class VehicleStats:
         a["min_speed"][s] = np.minimum(a["min_speed"][s], speed)
         a["speed_sum"][s] += speed
         a["samples"][s] += 1
+        a["stalled"][s] = np.maximum(a["stalled"][s], stalled)
 
     def add_sources(self, rows: pd.DataFrame | None) -> None:
         """Point-source crossing rows (vehicle_id, vehicle_type, total_dBA, dominant)."""
@@ -86,6 +84,5 @@ class VehicleStats:
             "engine_dominated_m": self.spacing_m * a["engine_sources"],
             "mean_LWA_dBA": np.where(a["sources"] > 0, to_level(a["energy_sum"] / sources), 0.0),
             "max_LWA_dBA": np.where(a["sources"] > 0, a["max_LWA"], 0.0),
-            "stalled": np.asarray(self._controlled, bool) & seen
-            & (a["min_speed"] < STALL_SPEED),
+            "stalled": a["stalled"] > 0,
         })

@@ -83,7 +83,8 @@ def test_downhill_holds_the_limiter(tmp_path):
 def test_start_from_rest_is_traction_limited(tmp_path):
     # SUMO inserts the truck with its front at its length (26.1 m); on a uniform 2 % grade the
     # analytic run from rest at 0 m, shifted by that start, is the same motion
-    _, trace, analytic = _run(tmp_path, "start_m,end_m,grade_pct\n0,2000,2\n", v0=0)
+    result, trace, analytic = _run(tmp_path, "start_m,end_m,grade_pct\n0,2000,2\n", v0=0)
+    assert result.summary["vehicles"]["stalled"] == []  # a standing start is no stall
     start = trace.chainage_m.iloc[0]
     travelled = trace.chainage_m - start
     expected = np.interp(travelled, analytic.chainage_m, analytic.speed_kmh)

@@ -117,6 +117,7 @@ def test_start_from_rest_is_traction_limited(mount_ousley):
     # at standstill a = (μ·m_drive·g − F_R)/m_e, positive on the flat
     assert 0 < df.accel_ms2.iloc[0] < 0.6 * 16500 * 9.80665 / 62500
     assert df.speed_kmh.iloc[200] > 30
+    assert df.attrs["stalled_at_m"] is None  # pulling away from rest is no stall
 
 
 def test_fleet_matches_single_truck_profiles(mount_ousley):
