@@ -7,7 +7,7 @@ numpy functions in SI units; :mod:`hvsumo.control` binds them to a running libsu
 from hvsumo.dynamics import TruckSpec, crawl_speed, full_throttle_acceleration
 from hvsumo.errors import InputError
 from hvsumo.fleet import PRESETS, preset
-from hvsumo.profile import GradeProfile, solve_fleet, speed_profile
+from hvsumo.profile import GradeProfile, noise_profile, solve_fleet, speed_profile
 
 __version__ = "0.1.0"
 
@@ -18,6 +18,7 @@ __all__ = [
     "TruckSpec",
     "crawl_speed",
     "full_throttle_acceleration",
+    "noise_profile",
     "preset",
     "solve_fleet",
     "speed_profile",
