@@ -4,8 +4,7 @@ from SUMO positions back to the profile's chainage.
 :func:`build_network` writes plain XML (``{name}.nod.xml``, ``{name}.edg.xml``) with one node per
 grade change and one edge per constant-grade segment (``seg0``, ``seg1``, … in driving order), and
 runs SUMO's ``netconvert`` on it to produce ``{name}.net.xml``. :func:`network_for_profile` does
-the same into a cache folder. :class:`NetworkLayout` reads a built net back and converts a
-vehicle's (road id, lane position) into chainage, vectorised over vehicles.
+the same into a cache folder. :class:`hvsumo.layout.NetworkLayout` reads a built net back.
 
 SUMO facts used here
 --------------------
@@ -27,24 +26,6 @@ Checked by experiment with eclipse-sumo, libsumo and sumolib 1.28.0 (pinned down
   within about a road width of) a node, by contrast, makes netconvert build a junction with a
   real shape: edges shortened, z ramped across it, and the straight-on speed cut for sharp
   angles (30°: to 7.6 m/s). So :func:`build_network` never bends the plan near a node.
-- ``--offset.disable-normalization`` keeps the plain-XML coordinates (on this straight net the
-  offset would be 0 anyway), so on the default plan a vehicle's x (``vehicle.getPosition``) is
-  its front's chainage. ``layout.chainage(getRoadID, getLanePosition)`` matches that x to 1e-12 m
-  along the whole Mount Ousley net, on the internal lanes too.
-- ``vehicle.getSlope`` [degrees] is ``atan((z_front − z_back) / plan distance front–back)`` with
-  the back ``length`` behind the front *along the lanes* (3-D, including 0.10 m per internal
-  lane); this model matches SUMO to 1e-14. On one constant grade ``tan(getSlope)`` is that grade
-  exactly and equals :meth:`~hvsumo.profile.GradeProfile.chord_grade` (which spans the length
-  in plan). Across a grade change SUMO's chord is shorter in plan (25.81 m for a 26 m truck
-  straddling 1.5 % → 8.6 %), so it weights the front's grade more: on Mount Ousley
-  ``tan(getSlope) − chord_grade(front, 26 m)`` reaches 5.3e-4 (0.05 % of grade) just as the
-  back passes 3300 m, and is below 3.3e-4 at the other grade changes.
-- When the back is before the start of the first edge, SUMO takes the lane's start point as the
-  back: the chord over the part on the road. ``chord_grade`` extends the first grade backwards,
-  so the two agree while the front is on the first segment and differ once it is past the first
-  grade change (irrelevant on Mount Ousley: its first segment is 450 m). The default
-  ``departPos="base"`` puts the front at length + 0.10 m of lane (the back just inside the
-  lane), or at the lane's end if the first edge is shorter.
 """
 
 from __future__ import annotations
@@ -57,9 +38,8 @@ import math
 import subprocess
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 import numpy as np
 import sumolib
@@ -67,6 +47,7 @@ from numpy.typing import ArrayLike
 
 from hvsumo.errors import InputError, SimulationError
 from hvsumo.files import atomic_path
+from hvsumo.layout import arc_length
 from hvsumo.profile import MAX_ABS_GRADE, GradeProfile
 from hvsumo.sumo_install import sumo_binary, sumo_env, sumo_version
 
@@ -95,10 +76,6 @@ def _polyline_at(s: np.ndarray, xy: np.ndarray, at: ArrayLike) -> np.ndarray:
     return np.stack([np.interp(at, s, xy[:, 0]), np.interp(at, s, xy[:, 1])], axis=-1)
 
 
-def _arc_length(xy: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
-
-
 def _plan(profile: GradeProfile, plan_xy: ArrayLike | None, lanes: int = 2):
     """Plan geometry of the road: node x,y per breakpoint and each segment's inner shape points.
 
@@ -121,7 +98,7 @@ def _plan(profile: GradeProfile, plan_xy: ArrayLike | None, lanes: int = 2):
         raise InputError("plan_xy: non-finite coordinate")
     keep = np.concatenate([[True], np.hypot(*np.diff(xy, axis=0).T) > 1e-9])
     xy = xy[keep]
-    s = _arc_length(xy)
+    s = arc_length(xy)
     length = profile.length_m
     # straighten the plan within ±d of each inner grade change that has a vertex there, so
     # netconvert sees a straight road at every node (a bend at a node makes it build a junction)
@@ -139,7 +116,7 @@ def _plan(profile: GradeProfile, plan_xy: ArrayLike | None, lanes: int = 2):
         s_all = np.concatenate([s[~drop], extra_s])
         order = np.argsort(s_all, kind="stable")
         xy = np.concatenate([xy[~drop], _polyline_at(s, xy, extra_s)])[order]
-        s = _arc_length(xy)
+        s = arc_length(xy)
     if s[-1] < length - 1e-6 * max(1.0, length):
         raise InputError(f"plan_xy: the polyline is {s[-1]:.3f} m long; expected at least the "
                          f"profile's {length:.3f} m")
@@ -447,174 +424,6 @@ def network_for_profile(profile_path: str | Path, cache_dir: str | Path, **optio
 
 
 # ---------------------------------------------------------------------------------------------
-# from SUMO positions to chainage
-
-
-def _internal_chain(net, edge, next_edge) -> list:
-    """Internal edges a vehicle crosses from *edge* to *next_edge*, in order (parallel internal
-    edges of several connections are all listed, each chain in order)."""
-    result = []
-    for connection in edge.getOutgoing().get(next_edge, []):
-        via = connection.getViaLaneID()
-        seen = set()
-        while via and via not in seen:
-            seen.add(via)
-            lane = net.getLane(via)
-            internal = lane.getEdge()
-            if internal not in result:
-                result.append(internal)
-            via = ""
-            for following in lane.getOutgoing():
-                if following.getTo().getFunction() == "internal":
-                    via = following.getToLane().getID()
-                    break
-                if following.getViaLaneID():
-                    via = following.getViaLaneID()
-                    break
-    return result
-
-
-@dataclass(frozen=True, eq=False)
-class NetworkLayout:
-    """Where each road of a one-road SUMO network lies in chainage.
-
-    Chainage is plan distance along the road from the start of the first edge [m]. For every road
-    id a vehicle can report (the route's edges and the internal edges ``:…`` at its junctions) the
-    layout holds the chainage where its lanes start and the ratio plan length / lane length
-    (lane lengths are 3-D), so a lane position maps linearly to chainage.
-
-    Attributes
-    ----------
-    route_edges : tuple of str
-        The normal edges in driving order.
-    start_m : Mapping[str, float]
-        Chainage where each road's lanes start [m], for every road id.
-    ratio : Mapping[str, float]
-        Plan length / lane length of each road [-] (0 on a junction's zero-size internal edge).
-    length_m : float
-        Plan length of the whole road [m].
-    elevation_points : numpy.ndarray
-        The road's centre line as rows chainage [m], z [m] (every shape point, in order).
-    source : str
-        The net file.
-    """
-
-    route_edges: tuple[str, ...]
-    start_m: Mapping[str, float]
-    ratio: Mapping[str, float]
-    length_m: float
-    elevation_points: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
-    source: str = "<net>"
-    _table: dict[str, tuple[float, float]] = field(init=False, repr=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "start_m", MappingProxyType(dict(self.start_m)))
-        object.__setattr__(self, "ratio", MappingProxyType(dict(self.ratio)))
-        object.__setattr__(self, "_table",
-                           {k: (float(v), float(self.ratio[k])) for k, v in self.start_m.items()})
-
-    @classmethod
-    def from_net(cls, net_path: str | Path) -> NetworkLayout:
-        """Read the layout of a built ``.net.xml`` (one unbranched road, as built by
-        :func:`build_network`) with sumolib.
-
-        Raises
-        ------
-        InputError
-            If the file is missing or the net is not a single unbranched road.
-        """
-        net_path = Path(net_path)
-        if not net_path.is_file():
-            raise InputError("network file not found; expected a SUMO .net.xml", str(net_path))
-        try:
-            net = sumolib.net.readNet(str(net_path), withInternal=True)
-        except Exception as err:  # sumolib raises SAX, Key and Value errors on foreign XML
-            reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-            raise InputError(f"not a SUMO .net.xml ({type(err).__name__}: {reason})",
-                             str(net_path)) from None
-        normal = [e for e in net.getEdges(withInternal=False) if e.getFunction() == ""]
-        if not normal:
-            raise InputError("no edges in the network", str(net_path))
-        starts = [e for e in normal if not [i for i in e.getIncoming() if i.getFunction() == ""]]
-        if len(starts) != 1:
-            raise InputError(f"{len(starts)} edges without a predecessor; expected one road",
-                             str(net_path))
-        route = [starts[0]]
-        while True:
-            nxt = [e for e in route[-1].getOutgoing() if e.getFunction() == ""]
-            if not nxt:
-                break
-            if len(nxt) > 1 or nxt[0] in route:
-                raise InputError(f"edge {route[-1].getID()} branches or loops; expected one "
-                                 "unbranched road", str(net_path))
-            route.append(nxt[0])
-        if len(route) != len(normal):
-            raise InputError(f"{len(normal) - len(route)} edges are not on the road from "
-                             f"{route[0].getID()}; expected one unbranched road", str(net_path))
-        start: dict[str, float] = {}
-        ratio: dict[str, float] = {}
-        points: list[np.ndarray] = []
-        cum = 0.0
-
-        def add(edge) -> float:
-            shape = np.asarray(edge.getShape3D(), float).reshape(-1, 3)
-            plan = _arc_length(shape[:, :2])
-            length = edge.getLength()
-            start[edge.getID()] = cum
-            ratio[edge.getID()] = plan[-1] / length if length > 0 else 0.0
-            points.append(np.column_stack([cum + plan, shape[:, 2]]))
-            return float(plan[-1])
-
-        for k, edge in enumerate(route):
-            cum += add(edge)
-            if k + 1 < len(route):
-                chain = _internal_chain(net, edge, route[k + 1])
-                advance = 0.0
-                for internal in chain:  # parallel chains start together; advance by the longest
-                    cum_before = cum
-                    advance = max(advance, add(internal))
-                    cum = cum_before
-                cum += advance
-        points_all = np.concatenate(points)
-        keep = np.concatenate([[True], np.diff(points_all[:, 0]) > 1e-6])
-        return cls(tuple(e.getID() for e in route), start, ratio, cum, points_all[keep],
-                   str(net_path))
-
-    def grade_profile(self) -> GradeProfile:
-        """The road's own elevation over chainage, from the net's centre-line shapes."""
-        if len(self.elevation_points) < 2:
-            raise InputError("no elevation points in the layout", self.source)
-        chainage, z = self.elevation_points.T
-        return GradeProfile(chainage - chainage[0], z.copy(), self.source)
-
-    def chainage(self, edge_ids: Sequence[str] | str, lane_positions: ArrayLike) -> np.ndarray:
-        """Chainage [m] of vehicles from SUMO's road id and lane position of their front.
-
-        Parameters
-        ----------
-        edge_ids : sequence of str
-            ``vehicle.getRoadID`` per vehicle (normal or internal edge ids). Ids not on this road
-            (``""`` while a vehicle is teleporting) give NaN.
-        lane_positions : array_like
-            ``vehicle.getLanePosition`` per vehicle [m] (distance of the front from the lane
-            start, along the lane in 3-D).
-
-        Returns
-        -------
-        numpy.ndarray
-            Chainage of each vehicle's front [m], the shape of *lane_positions*.
-        """
-        if isinstance(edge_ids, str):
-            edge_ids = [edge_ids]
-        position = np.asarray(lane_positions, float)
-        get, unknown = self._table.get, (math.nan, math.nan)
-        table = np.array([get(e, unknown) for e in edge_ids], float).reshape(-1, 2)
-        if len(table) != position.size:
-            raise ValueError(f"{len(table)} road ids but {position.size} lane positions")
-        return (table[:, 0] + table[:, 1] * position.reshape(-1)).reshape(position.shape)
-
-
-# ---------------------------------------------------------------------------------------------
 # CLI
 
 
@@ -712,7 +521,6 @@ def build_network_command(args: argparse.Namespace) -> int:
 
 
 __all__ = [
-    "NetworkLayout",
     "add_build_network_arguments",
     "build_network",
     "build_network_command",

@@ -23,7 +23,8 @@ from hvsumo.emission import band_frequencies
 from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
-from hvsumo.network import NetworkLayout, network_for_profile
+from hvsumo.layout import NetworkLayout
+from hvsumo.network import network_for_profile
 from hvsumo.pointsources import PointSourceCrossings, PointSourceMap
 from hvsumo.profile import GradeProfile, noise_profile
 from hvsumo.scenario import Scenario

@@ -70,7 +70,7 @@ def study_profile(study: Study) -> GradeProfile:
     """The grade profile of the study: its CSV (analytic) or its scenario's road (sumo)."""
     if study.mode == "analytic":
         return GradeProfile.from_csv(study.profile)
-    from hvsumo.network import NetworkLayout
+    from hvsumo.layout import NetworkLayout
     from hvsumo.run import resolve_network, scenario_profile
     from hvsumo.scenario import load_scenario
 

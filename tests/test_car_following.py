@@ -6,7 +6,8 @@ import pytest
 from hvsumo import preset
 from hvsumo.control import TruckController
 from hvsumo.dynamics import AccelerationCoefficients, full_throttle_step
-from hvsumo.network import NetworkLayout, network_for_profile
+from hvsumo.layout import NetworkLayout
+from hvsumo.network import network_for_profile
 from hvsumo.scenario import load_scenario
 from hvsumo.simulation import start, sumo_command, write_demand
 

@@ -19,8 +19,8 @@ import pytest
 import sumolib
 
 from hvsumo.errors import InputError, SimulationError
+from hvsumo.layout import NetworkLayout
 from hvsumo.network import (
-    NetworkLayout,
     _check_built,
     _specs,
     add_build_network_arguments,
