@@ -383,7 +383,7 @@ def run_batch(study: Study, out_dir: str | Path, workers: int | None = None,
     if len(results):
         from hvsumo.plots import figure_fleet
 
-        figure_fleet(out / "fleet.png", results, title=study.name)
+        figure_fleet(out / "fleet.png", results, title=study.name, metadata=metadata)
     else:  # not a figure of an earlier batch
         (out / "fleet.png").unlink(missing_ok=True)
     status = "incomplete" if failures else "complete"

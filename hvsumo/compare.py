@@ -17,7 +17,7 @@ import pandas as pd
 
 from hvsumo.decibel import energetic_mean
 from hvsumo.files import write_json, write_table
-from hvsumo.run import run_scenario
+from hvsumo.run import run_metadata, run_scenario
 from hvsumo.scenario import Scenario
 
 MODES = ("plugin", "sumo")
@@ -118,8 +118,10 @@ def compare_scenario(scenario: Scenario, out_dir: str | Path,
     table = comparison_table(*maps)
     headline = {"scenario": scenario.name, "seed": scenario.seed,
                 **comparison_headline(table, scenario.output.point_spacing_m)}
-    write_table(out / "comparison.csv", table)
+    metadata = run_metadata(scenario, trucks=" and ".join(MODES))
+    write_table(out / "comparison.csv", table, metadata)
     write_json(out / "comparison.json", headline)
     figure_comparison(out / "comparison.png", table,
-                      title=f"{scenario.name}: plugin trucks vs the speed-limit model")
+                      title=f"{scenario.name}: plugin trucks vs the speed-limit model",
+                      metadata=metadata)
     return Comparison(table, headline)

@@ -15,7 +15,8 @@ no pyplot, so it works headless and in worker processes), writes the PNG atomica
 * :func:`figure_fleet` — crawl speed and engine-dominated length against power-to-mass.
 
 Levels are A-weighted sound power levels L_WA [dB(A) re 1 pW]; speeds are km/h on the axes only
-(the model functions of :mod:`hvsumo.emission` take m/s).
+(the model functions of :mod:`hvsumo.emission` take m/s). Every function takes a keyword-only
+``metadata`` dict (the run's seed, scenario, versions), written into the PNG's text chunks.
 """
 
 from __future__ import annotations
@@ -102,11 +103,12 @@ def _style(ax: Axes, xlabel: str | None = None, ylabel: str | None = None,
         ax.legend(loc=legend_loc, fontsize="small", framealpha=0.9)
 
 
-def _save(fig: Figure, path: str | Path) -> Path:
-    """Write *fig* as PNG to *path* atomically and return the path."""
+def _save(fig: Figure, path: str | Path, metadata: Mapping[str, str] | None = None) -> Path:
+    """Write *fig* as PNG to *path* atomically and return the path; *metadata* (the run's seed,
+    scenario, versions) goes into the PNG's text chunks."""
     path = Path(path)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=DPI, format="png")
+        fig.savefig(tmp, dpi=DPI, format="png", metadata=dict(metadata or {}))
     return path
 
 
@@ -234,7 +236,8 @@ def _rolling_equals_engine_minus(margin_db: float, axles: float) -> float:
 
 
 def figure_levels_vs_speed(path: str | Path, axles: int = 9,
-                           speeds_kmh: Sequence[float] | np.ndarray | None = None) -> Path:
+                           speeds_kmh: Sequence[float] | np.ndarray | None = None,
+        *, metadata: Mapping[str, str] | None = None) -> Path:
     """The paper's Figure 1: rolling and full-throttle engine noise against speed.
 
     Draws the Nord2000 rolling noise L_WA,rolling (:func:`hvsumo.emission.rolling_noise_level`),
@@ -296,11 +299,12 @@ def figure_levels_vs_speed(path: str | Path, axles: int = 9,
     _style(ax, "Vehicle speed [km/h]", _LWA_LABEL,
            f"Rolling and full-throttle engine noise of a {axles:g}-axle truck",
            legend_loc="lower right")
-    return _save(fig, path)
+    return _save(fig, path, metadata)
 
 
 def figure_grade_speed(path: str | Path, runs: Mapping[str, pd.DataFrame],
-                       title: str | None = None) -> Path:
+                       title: str | None = None,
+        *, metadata: Mapping[str, str] | None = None) -> Path:
     """The paper's Figure 2: road grade and speed against distance for one or more runs.
 
     The top panel is the grade of the first run as a step line (long constant grades labelled);
@@ -346,10 +350,11 @@ def figure_grade_speed(path: str | Path, runs: Mapping[str, pd.DataFrame],
     _style(ax_grade, ylabel="Grade [%]",
            title=title or f"Grade and speed along the road: {', '.join(runs)}", legend=False)
     _style(ax_speed, _DISTANCE_LABEL, "Speed [km/h]")
-    return _save(fig, path)
+    return _save(fig, path, metadata)
 
 
-def figure_contributions(path: str | Path, df: pd.DataFrame, title: str | None = None) -> Path:
+def figure_contributions(path: str | Path, df: pd.DataFrame, title: str | None = None,
+        *, metadata: Mapping[str, str] | None = None) -> Path:
     """The paper's Figure 3: rolling and engine noise per point source along the road.
 
     Draws ``rolling_dBA``, ``engine_dBA`` and ``total_dBA`` against distance and shades the
@@ -397,7 +402,7 @@ def figure_contributions(path: str | Path, df: pd.DataFrame, title: str | None =
               f"{x[-1] - x[0]:,.0f} m)"
     _style(ax, _DISTANCE_LABEL, _LWA_LABEL,
            f"{title or 'Rolling and engine noise per point source'}\n{summary}")
-    return _save(fig, path)
+    return _save(fig, path, metadata)
 
 
 def _aggregate_periods(df: pd.DataFrame, x_col: str) -> pd.DataFrame:
@@ -454,7 +459,8 @@ def _profile_grade(profile: GradeProfile | pd.DataFrame | None, df: pd.DataFrame
 
 def figure_point_source_map(path: str | Path, df: pd.DataFrame,
                             profile: GradeProfile | pd.DataFrame | None = None,
-                            title: str | None = None, period_column: str | None = None) -> Path:
+                            title: str | None = None, period_column: str | None = None,
+        *, metadata: Mapping[str, str] | None = None) -> Path:
     """Levels and energy shares of a traffic stream per point source along the road.
 
     Top panel: the mean and maximum L_WA per point source (over all periods; each period's mean
@@ -537,10 +543,11 @@ def figure_point_source_map(path: str | Path, df: pd.DataFrame,
     axes[-1].set_xlabel(_DISTANCE_LABEL)
     if len(x) > 1:
         ax_lvl.set_xlim(x[0], x[-1])
-    return _save(fig, path)
+    return _save(fig, path, metadata)
 
 
-def figure_comparison(path: str | Path, df: pd.DataFrame, title: str | None = None) -> Path:
+def figure_comparison(path: str | Path, df: pd.DataFrame, title: str | None = None,
+        *, metadata: Mapping[str, str] | None = None) -> Path:
     """Plugin trucks against speed-limit (SUMO-driven) trucks, per point source.
 
     Top panel: rolling and engine noise of both models along the road (plugin solid, speed-limit
@@ -599,7 +606,7 @@ def figure_comparison(path: str | Path, df: pd.DataFrame, title: str | None = No
     _style(ax_diff, _DISTANCE_LABEL, "Total, plugin −\nspeed limit [dB]", legend=False)
     if len(x) > 1:
         ax.set_xlim(x[0], x[-1])
-    return _save(fig, path)
+    return _save(fig, path, metadata)
 
 
 def _crawl_column(results: pd.DataFrame) -> str:
@@ -613,7 +620,8 @@ def _crawl_column(results: pd.DataFrame) -> str:
 
 
 def figure_fleet(path: str | Path, results: pd.DataFrame, title: str | None = None,
-                 label_column: str | None = None) -> Path:
+                 label_column: str | None = None,
+        *, metadata: Mapping[str, str] | None = None) -> Path:
     """A batch study: crawl speed and engine-dominated length against power-to-mass.
 
     Left panel: crawl speed on the steepest grade [km/h]; right panel: length of road where the
@@ -663,4 +671,4 @@ def figure_fleet(path: str | Path, results: pd.DataFrame, title: str | None = No
     # one legend for both panels (the same markers), below them
     _style(axes[0], legend_loc="outside")
     fig.suptitle(title or f"Fleet study: {len(results)} trucks")
-    return _save(fig, path)
+    return _save(fig, path, metadata)

@@ -189,7 +189,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
     if spec.figures and not partial:
-        summary["figures"] = write_run_figures(out, scenario, layout, reference_trucks, map_df)
+        summary["figures"] = write_run_figures(out, scenario, layout, reference_trucks, map_df,
+                                               metadata)
     write_json(out / "summary.json", summary)
     if partial:
         raise KeyboardInterrupt
@@ -210,14 +211,17 @@ def _keep_reference(crossed: pd.DataFrame, reference: dict[str, str], rows: list
 
 
 def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
-                      reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame) -> list:
-    """The paper's Figures 1-3 from the run, and the point-source map of the stream."""
+                      reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame,
+                      metadata: dict[str, str]) -> list:
+    """The paper's Figures 1-3 from the run, and the point-source map of the stream (each PNG
+    carrying the run's *metadata*)."""
     from hvsumo import plots
 
     written = []
     first_type = next(iter(scenario.trucks), None)
     axles = scenario.trucks[first_type].axles if first_type else 9
-    written.append(plots.figure_levels_vs_speed(out / "fig1_levels_vs_speed.png", axles))
+    written.append(plots.figure_levels_vs_speed(out / "fig1_levels_vs_speed.png", axles,
+                                                metadata=metadata))
     if reference_trucks:
         profile = scenario_profile(scenario, layout)
         runs = {}
@@ -227,11 +231,14 @@ def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
             runs[f"{type_id}: analytic"] = noise_profile(spec, profile, min(v0, 200) / 3.6)
             runs[f"{type_id}: SUMO ({df.vehicle_id.iloc[0]})"] = df.rename(
                 columns={"source_m": "chainage_m"})
-        written.append(plots.figure_grade_speed(out / "fig2_grade_speed.png", runs))
+        written.append(plots.figure_grade_speed(out / "fig2_grade_speed.png", runs,
+                                                metadata=metadata))
         type_id, df = next(iter(reference_trucks.items()))
         written.append(plots.figure_contributions(
             out / "fig3_contributions.png", df,
-            title=f"{scenario.name}: {df.vehicle_id.iloc[0]} ({scenario.trucks[type_id].name})"))
+            title=f"{scenario.name}: {df.vehicle_id.iloc[0]} ({scenario.trucks[type_id].name})",
+            metadata=metadata))
     if len(map_df):
-        written.append(plots.figure_point_source_map(out / "point_source_map.png", map_df))
+        written.append(plots.figure_point_source_map(out / "point_source_map.png", map_df,
+                                                     metadata=metadata))
     return [p.name for p in written]

@@ -5,6 +5,7 @@ import json
 
 import pandas as pd
 import pytest
+from PIL import Image
 
 from hvsumo.run import run_scenario
 from hvsumo.scenario import SCENARIO_DIR, load_scenario
@@ -40,3 +41,5 @@ def test_same_seed_same_outputs_other_seed_other_traffic(tmp_path):
             assert read_trace_metadata(out / stream)["seed"] == str(seed)
         for table in ("vehicles.csv", "point_source_map.csv"):
             assert f'# seed: "{seed}"' in (out / table).read_text().splitlines()[:10]
+        for figure in ("fig1_levels_vs_speed.png", "fig3_contributions.png"):
+            assert Image.open(out / figure).text["seed"] == str(seed)  # PNG text chunk
