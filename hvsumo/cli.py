@@ -11,9 +11,7 @@ import sys
 from pathlib import Path
 
 from hvsumo.errors import InputError, SimulationError
-
-#: The bundled default grade profile.
-DEFAULT_PROFILE = Path(__file__).resolve().parents[1] / "networks" / "mount_ousley" / "profile.csv"
+from hvsumo.scenario import DEFAULT_PROFILE
 
 
 def _presets(args) -> int:
@@ -39,6 +37,8 @@ def _profile(args) -> int:
     profile = GradeProfile.from_csv(args.grade_profile)
     if not 0 <= args.v0_kmh <= 200:
         raise InputError(f"--v0-kmh: expected a speed in [0, 200] km/h, got {args.v0_kmh:g}")
+    if not 0 < args.step_m <= 50:
+        raise InputError(f"--step-m: expected a step in (0, 50] m, got {args.step_m:g}")
     out = Path(args.out)
     df = noise_profile(truck, profile, args.v0_kmh / 3.6, args.step_m)
     check_writable(out.parent)

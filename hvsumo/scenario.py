@@ -16,9 +16,13 @@ from hvsumo.dynamics import TruckSpec
 from hvsumo.errors import InputError, near_match
 from hvsumo.fleet import PRESETS, preset
 
-#: Bundled scenarios, relative to the project root.
-SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
+#: The project's root (an editable install: ``pip install -e .``), holding the bundled data.
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+#: Bundled scenarios, and the paper's case run by default.
+SCENARIO_DIR = PROJECT_ROOT / "scenarios"
 DEFAULT_SCENARIO = SCENARIO_DIR / "mount_ousley_single_truck.toml"
+#: The bundled Mount Ousley grade profile.
+DEFAULT_PROFILE = PROJECT_ROOT / "networks" / "mount_ousley" / "profile.csv"
 
 #: SUMO vType attributes a [cars.*] table may set (SUMO's own names and units).
 CAR_VTYPE_ATTRIBUTES = frozenset({

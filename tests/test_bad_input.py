@@ -118,6 +118,15 @@ def test_missing_files(tmp_path, capsys):
     assert "profile file not found" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("option, message", [
+    (["--v0-kmh", "250"], "--v0-kmh: expected a speed in [0, 200] km/h, got 250"),
+    (["--step-m", "0"], "--step-m: expected a step in (0, 50] m, got 0"),
+])
+def test_bad_profile_options(tmp_path, capsys, option, message):
+    assert main(["profile", *option, "--out", str(tmp_path / "p.csv")]) == 2
+    assert message in capsys.readouterr().err
+
+
 def test_unknown_preset_on_the_command_line(capsys):
     assert main(["profile", "--truck", "road-train"]) == 2
     assert "unknown truck preset 'road-train'" in capsys.readouterr().err
