@@ -97,10 +97,12 @@ def _peak_rss_mb(scenario: Path, out: Path) -> float:
 
 
 def test_memory_is_bounded_by_duration(tmp_path):
-    # 30 min and 60 min of the mixed stream: the trace is flushed every 200 000 rows, point
-    # sources stream to disk, so the peak RSS must not grow with the duration (≤ 10 % more)
+    # issue 4: 1 h and 2 h of the mixed stream (trace flushed every 200 000 rows, point sources
+    # streamed to disk): the peak RSS must not grow with the duration, ≤ 10 % more (measured
+    # 1.02-1.04; from 30 min to 1 h it still grows 10 % while the network fills and the first
+    # flushes happen, so shorter runs would not test the steady state)
     peaks = []
-    for minutes in (30, 60):
+    for minutes in (60, 120):
         text = MIXED.read_text().replace("duration_s = 3600", f"duration_s = {60 * minutes}")
         path = tmp_path / f"mixed_{minutes}.toml"
         path.write_text(text.replace('"../networks', f'"{MIXED.parent.parent}/networks'))
