@@ -71,7 +71,7 @@ import pandas as pd
 
 from hvsumo import __version__
 from hvsumo.dynamics import TruckSpec
-from hvsumo.errors import InputError
+from hvsumo.errors import InputError, describe
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import sigterm_as_interrupt
 from hvsumo.profile import GradeProfile
@@ -154,7 +154,7 @@ def run_job(job: dict) -> dict:
                                       "wall_s": round(time.perf_counter() - started, 3)})
         return {"run_id": job["run_id"], "error": None}
     except Exception as err:
-        error = _one_line(err)
+        error = describe(err)
         write_json(run_dir / FAILED, {"run_id": job["run_id"], "key": job["key"], "error": error,
                                       "traceback": traceback.format_exc()})
         return {"run_id": job["run_id"], "error": error}
@@ -191,11 +191,6 @@ def _child(job: dict):
 
     return subprocess.run([sys.executable, "-m", "hvsumo.batch"], input=json.dumps(job),
                           capture_output=True, text=True, check=False)
-
-
-def _one_line(err: BaseException) -> str:
-    text = str(err).strip().splitlines()
-    return f"{type(err).__name__}: {text[0]}" if text else type(err).__name__
 
 
 def _finished(job: dict) -> bool:
@@ -306,7 +301,7 @@ def _execute(jobs: list[dict], backend: _Backend, bar) -> dict[str, str]:
                     error = "the worker process died during the run (it, or another run of " \
                             "the pool, crashed or was killed)"
                 except Exception as err:
-                    error = _one_line(err)
+                    error = describe(err)
                 if error is not None:
                     failures[job["run_id"]] = error
                     _record_failure(job, error)

@@ -11,6 +11,14 @@ from pathlib import Path
 
 from hvsumo.errors import InputError
 
+#: Prefix of hvsumo's keys in a Parquet file's key-value (schema) metadata.
+PARQUET_METADATA_PREFIX = "hvsumo."
+
+
+def metadata_comment_lines(metadata: dict) -> str:
+    """*metadata* as the leading comment lines of a CSV output: ``# key: <value as JSON>``."""
+    return "".join(f"# {k}: {json.dumps(v, ensure_ascii=False)}\n" for k, v in metadata.items())
+
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
@@ -56,13 +64,13 @@ def write_table(path: str | Path, df, metadata: dict[str, str] | None = None) ->
     with atomic_path(path) as tmp:
         if path.suffix == ".parquet":
             table = pa.Table.from_pandas(df, preserve_index=False)
-            extra = {f"hvsumo.{k}".encode(): str(v).encode() for k, v in metadata.items()}
+            extra = {f"{PARQUET_METADATA_PREFIX}{k}".encode(): str(v).encode()
+                     for k, v in metadata.items()}
             schema = {**(table.schema.metadata or {}), **extra}
             pq.write_table(table.replace_schema_metadata(schema), tmp)
         else:
             with tmp.open("w", newline="") as out:
-                out.writelines(f"# {k}: {json.dumps(v, ensure_ascii=False)}\n"
-                               for k, v in metadata.items())
+                out.write(metadata_comment_lines(metadata))
                 df.to_csv(out, index=False)
     return path
 

@@ -42,7 +42,7 @@ import numpy as np
 import sumolib
 from numpy.typing import ArrayLike
 
-from hvsumo.errors import InputError
+from hvsumo.errors import InputError, describe
 from hvsumo.profile import GradeProfile
 
 
@@ -130,9 +130,7 @@ class NetworkLayout:
         try:
             net = sumolib.net.readNet(str(net_path), withInternal=True)
         except Exception as err:  # sumolib raises SAX, Key and Value errors on foreign XML
-            reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-            raise InputError(f"not a SUMO .net.xml ({type(err).__name__}: {reason})",
-                             str(net_path)) from None
+            raise InputError(f"not a SUMO .net.xml ({describe(err)})", str(net_path)) from None
         normal = [e for e in net.getEdges(withInternal=False) if e.getFunction() == ""]
         if not normal:
             raise InputError("no edges in the network", str(net_path))

@@ -45,6 +45,7 @@ import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
 from hvsumo.errors import InputError
+from hvsumo.files import PARQUET_METADATA_PREFIX, metadata_comment_lines
 
 #: The columns every trace holds, in order, with their storage type.
 TRACE_COLUMNS: dict[str, str] = {
@@ -89,8 +90,6 @@ COLUMN_KINDS = ("float64", "string", "bool", "int32")
 #: File extensions a trace may have, and the format each selects.
 TRACE_FORMATS = {".parquet": "parquet", ".csv": "csv"}
 
-#: Prefix of the trace's keys in the Parquet key-value metadata.
-PARQUET_METADATA_PREFIX = "hvsumo."
 
 #: Metadata key set by the writer itself: ``"complete"`` or ``"partial"``.
 STATUS_KEY = "status"
@@ -234,8 +233,7 @@ class TraceWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if self.format == "csv":
             self._csv = open(self.path, "wb", buffering=0)
-            lines = "".join(f"# {k}: {json.dumps(v, ensure_ascii=False)}\n"
-                            for k, v in {**self.metadata, COLUMNS_KEY: self.columns}.items())
+            lines = metadata_comment_lines({**self.metadata, COLUMNS_KEY: self.columns})
             self._write_csv_bytes(lines.encode())
         else:
             self.path.unlink(missing_ok=True)
