@@ -34,7 +34,7 @@ from hvsumo.cnossos import cnossos_spectrum as cnossos_spectrum  # the API's nam
 from hvsumo.cnossos import propulsion_spectrum as cnossos_propulsion
 from hvsumo.cnossos import rolling_spectrum as cnossos_rolling
 from hvsumo.decibel import energetic_sum, to_energy, to_level
-from hvsumo.octaves import octave_a_weighted_total
+from hvsumo.octaves import N_BANDS, N_THIRD_OCTAVES, octave_a_weighting, third_octaves_to_octaves
 
 #: Emission models a scenario may choose.
 EMISSION_MODELS = ("nord2000", "cnossos")
@@ -145,23 +145,37 @@ def a_weighted_total(spectrum_db: ArrayLike) -> np.ndarray:
 
 
 @cache
-def _a_weighted_groups(category: int, part: str) -> tuple[np.ndarray, np.ndarray]:
-    """The A-weighted band energies of a level L_i = a_i + b_i·t, grouped by slope b.
+def _slope_groups(category: int, part: str, octaves: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Band energies of a level L_i = a_i + b_i·t, grouped by slope b.
 
-    Σ_i 10^((L_i + A_i)/10) = Σ_g C_g · 10^(b_g·t/10) with C_g = Σ_{i: b_i = b_g}
-    10^((a_i + A_i)/10): the same sum, with one power per distinct slope instead of one per
-    band (2 for category 3 propulsion, 21 for rolling). Returns (b_g, C_g).
+    Σ_i w_i·10^(L_i/10) = Σ_g C_g · 10^(b_g·t/10) with C_g = Σ_{i: b_i = b_g} w_i·10^(a_i/10):
+    the same sum, with one power per distinct slope instead of one per band (2 for category 3
+    propulsion, 21 for rolling). With *octaves* False, w_i is the A-weighting 10^(A_i/10) and
+    C_g a scalar (the A-weighted total); with *octaves* True, w_i selects the octave band of
+    third octave i (:func:`~hvsumo.octaves.third_octaves_to_octaves`) and C_g has shape (8,).
+    Returns (b_g, C_g).
     """
     a_r, b_r, a_p, b_p = _coefficients(category)
     a, b = (a_r, b_r) if part == "rolling" else (a_p, b_p)
     slopes, group = np.unique(b, return_inverse=True)
-    return slopes, np.bincount(group, weights=to_energy(a + _a_weighting()))
+    if not octaves:
+        return slopes, np.bincount(group, weights=to_energy(a + _a_weighting()))
+    weights = np.zeros((len(slopes), N_BANDS))
+    kept = np.arange(N_THIRD_OCTAVES - 3 * N_BANDS, N_THIRD_OCTAVES)  # 50 Hz … 10 kHz
+    np.add.at(weights, (group[kept], np.arange(len(kept)) // 3), to_energy(a[kept]))
+    return slopes, weights
 
 
 def _a_weighted_level(category: int, part: str, t: np.ndarray) -> np.ndarray:
     """10·lg Σ_g C_g·10^(b_g·t/10) [dB(A)]: the A-weighted total of a_i + b_i·t, shape of t."""
-    slopes, weights = _a_weighted_groups(category, part)
+    slopes, weights = _slope_groups(category, part, False)
     return to_level(to_energy(np.multiply.outer(t, slopes)) @ weights)
+
+
+def _octave_power(category: int, part: str, t: np.ndarray) -> np.ndarray:
+    """Σ_{i in octave k} 10^((a_i + b_i·t)/10) [pW], shape t.shape + (8,)."""
+    slopes, weights = _slope_groups(category, part, True)
+    return to_energy(np.multiply.outer(t, slopes)) @ weights
 
 
 def rolling_noise_level(speed: ArrayLike, axles: ArrayLike = 4, category: int = 3) -> np.ndarray:
@@ -308,10 +322,54 @@ def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False, engine
     return rolling, engine, total, energetic_sum(np.stack([rolling_b, engine_b]), axis=0)
 
 
-def cnossos_vehicle_levels(speed, heavy, axles, grade, temperature_c: float = 20.0,
-                           coefficients: str = "2021", bands: bool = False,
-                           engine_brake_db=None):
-    """Rolling, propulsion and total L_WA [dB(A)] of a mix of vehicles under CNOSSOS-EU.
+def octave_sound_power(speed, heavy, axles, engine_load, engine_brake_db=None):
+    """Rolling and engine sound power per octave band 63 Hz – 8 kHz of a mix of vehicles.
+
+    The octave-band form of :func:`vehicle_levels` (same models, same engine-load
+    interpolation, same engine brake), for propagation (:mod:`hvsumo.receivers`): each octave
+    is the energetic sum of its three third octaves
+    (:func:`~hvsumo.octaves.third_octaves_to_octaves`), computed without forming the 27 bands
+    (grouped by slope, as :func:`rolling_noise_level`).
+
+    Parameters
+    ----------
+    speed, heavy, axles, engine_load, engine_brake_db
+        As for :func:`vehicle_levels`: speed [m/s], heavy flag, axles [-], engine load [0..1]
+        and the engine brake's ΔL [dB] (where > 0), each shape (n,) or scalar.
+
+    Returns
+    -------
+    rolling, engine : numpy.ndarray
+        Unweighted sound power per octave band W_k = 10^(L_W,k/10) [pW], shape (n, 8), in the
+        order of :data:`~hvsumo.octaves.OCTAVE_BANDS_HZ`.
+    """
+    speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
+    axles = np.broadcast_to(np.asarray(axles, float), speed.shape)
+    load = np.broadcast_to(np.clip(np.asarray(engine_load, float), 0.0, 1.0), speed.shape)
+    brake = (np.zeros(speed.shape) if engine_brake_db is None
+             else np.broadcast_to(np.asarray(engine_brake_db, float), speed.shape))
+    light, braking = ~heavy, brake > 0
+    t = np.log10(np.maximum(speed, MIN_ROLLING_SPEED) / REFERENCE_SPEED)  # Eq. (3.1)
+    s = (speed - REFERENCE_SPEED) / REFERENCE_SPEED                      # Eq. (3.3)
+    rolling, part = np.empty(speed.shape + (N_BANDS,)), np.empty(speed.shape + (N_BANDS,))
+    rolling[heavy] = _octave_power(3, "rolling", t[heavy]) * (axles[heavy] / 4.0)[:, None]
+    rolling[light] = _octave_power(1, "rolling", t[light])
+    part[heavy] = _octave_power(3, "propulsion", s[heavy])
+    part[light] = _octave_power(1, "propulsion", s[light])
+    w = np.where(heavy & ~braking, load, 0.0)[:, None]
+    engine = (1.0 - w) * part + w * _engine_octave_power()
+    engine[braking] = part[braking] * to_energy(brake[braking])[:, None]
+    return rolling, engine
+
+
+@cache
+def _engine_octave_power() -> np.ndarray:
+    return to_energy(third_octaves_to_octaves(_engine_noise_spectrum()))
+
+
+def cnossos_octave_sound_power(speed, heavy, axles, grade, temperature_c: float = 20.0,
+                               coefficients: str = "2021", engine_brake_db=None):
+    """Rolling and propulsion sound power per octave band of a mix of vehicles, CNOSSOS-EU.
 
     Heavy vehicles are CNOSSOS category 2 or 3 by their axles
     (:func:`~hvsumo.cnossos.category_for_axles`: 3 from 3 axles), light vehicles category 1.
@@ -333,10 +391,38 @@ def cnossos_vehicle_levels(speed, heavy, axles, grade, temperature_c: float = 20
         Air temperature [°C].
     coefficients : {"2021", "2015"}
         Coefficient set (:mod:`hvsumo.cnossos`).
-    bands : bool
-        Also return the total spectrum per octave band 63 Hz – 8 kHz, shape (n, 8).
     engine_brake_db : numpy.ndarray, optional
         Where > 0, a loud engine brake works: propulsion plus this [dB].
+
+    Returns
+    -------
+    rolling, propulsion : numpy.ndarray
+        Unweighted sound power per octave band W_k = 10^(L_W,k/10) [pW], shape (n, 8)
+        (Eqs. 2.2.4 and 2.2.11).
+    """
+    speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
+    grade = np.broadcast_to(np.asarray(grade, float), speed.shape)
+    category = np.where(heavy, category_for_axles(np.maximum(np.broadcast_to(
+        np.asarray(axles, float), speed.shape), 2)), 1)
+    brake = (np.zeros(speed.shape) if engine_brake_db is None
+             else np.broadcast_to(np.asarray(engine_brake_db, float), speed.shape))
+    rolling, propulsion = np.empty(speed.shape + (N_BANDS,)), np.empty(speed.shape + (N_BANDS,))
+    for cat in np.unique(category):
+        rows = category == cat
+        rolling[rows] = to_energy(cnossos_rolling(speed[rows], int(cat), temperature_c,
+                                                  coefficients))
+        propulsion[rows] = to_energy(cnossos_propulsion(speed[rows], int(cat), grade[rows],
+                                                        coefficients) + brake[rows][:, None])
+    return rolling, propulsion
+
+
+def cnossos_vehicle_levels(speed, heavy, axles, grade, temperature_c: float = 20.0,
+                           coefficients: str = "2021", bands: bool = False,
+                           engine_brake_db=None):
+    """Rolling, propulsion and total L_WA [dB(A)] of a mix of vehicles under CNOSSOS-EU.
+
+    The A-weighted totals of :func:`cnossos_octave_sound_power` (same parameters), with
+    *bands*: also the total spectrum per octave band 63 Hz – 8 kHz.
 
     Returns
     -------
@@ -345,24 +431,10 @@ def cnossos_vehicle_levels(speed, heavy, axles, grade, temperature_c: float = 20
     bands : numpy.ndarray or None
         Total L_W per octave band [dB re 1 pW], shape (n, 8), if *bands*.
     """
-    speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
-    grade = np.broadcast_to(np.asarray(grade, float), speed.shape)
-    category = np.where(heavy, category_for_axles(np.maximum(np.broadcast_to(
-        np.asarray(axles, float), speed.shape), 2)), 1)
-    rolling, propulsion = np.empty(speed.shape), np.empty(speed.shape)
-    spectrum = np.empty(speed.shape + (8,)) if bands else None
-    brake = (np.zeros(speed.shape) if engine_brake_db is None
-             else np.broadcast_to(np.asarray(engine_brake_db, float), speed.shape))
-    for cat in np.unique(category):
-        rows = category == cat
-        # the spectra once per category: the levels and the bands both come from them
-        rolling_b, propulsion_b = np.broadcast_arrays(
-            cnossos_rolling(speed[rows], int(cat), temperature_c, coefficients),
-            cnossos_propulsion(speed[rows], int(cat), grade[rows], coefficients)
-            + brake[rows][:, None])
-        rolling[rows] = octave_a_weighted_total(rolling_b)
-        propulsion[rows] = octave_a_weighted_total(propulsion_b)
-        if bands:
-            spectrum[rows] = to_level(to_energy(rolling_b) + to_energy(propulsion_b))
+    rolling_w, propulsion_w = cnossos_octave_sound_power(speed, heavy, axles, grade,
+                                                         temperature_c, coefficients,
+                                                         engine_brake_db)
+    weights = to_energy(octave_a_weighting())
+    rolling, propulsion = to_level(rolling_w @ weights), to_level(propulsion_w @ weights)
     total = energetic_sum(np.stack([rolling, propulsion]), axis=0)
-    return rolling, propulsion, total, spectrum
+    return rolling, propulsion, total, to_level(rolling_w + propulsion_w) if bands else None

@@ -34,20 +34,21 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from hvsumo.dynamics import AccelerationCoefficients, TruckSpec, engine_load, stack_trucks
-from hvsumo.emission import band_frequencies, cnossos_vehicle_levels, vehicle_levels
+from hvsumo.emission import (
+    band_frequencies,
+    cnossos_octave_sound_power,
+    cnossos_vehicle_levels,
+    octave_sound_power,
+    vehicle_levels,
+)
 from hvsumo.fcd import base_type
 from hvsumo.layout import NetworkLayout
-from hvsumo.octaves import OCTAVE_BANDS_HZ, third_octaves_to_octaves
+from hvsumo.octaves import N_BANDS, OCTAVE_BANDS_HZ
 from hvsumo.pointsources import DEFAULT_VALUE_COLUMNS, PointSourceCrossings, PointSourceMap
 from hvsumo.receivers import ReceiverPass
 from hvsumo.scenario import EmissionSpec, OutputSpec
 from hvsumo.summary import VehicleStats
 from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter, band_column
-
-#: Columns of ``receiver_levels.parquet``: per step and receiver, the step's LAeq and the heavy
-#: vehicles' part of it [dB(A)].
-RECEIVER_LEVEL_COLUMNS: dict[str, str] = {"time_s": "float64", "receiver": "string",
-                                          "LAeq_dBA": "float64", "heavy_LAeq_dBA": "float64"}
 
 
 def _dictionary(column: pa.ChunkedArray | pa.Array) -> tuple[np.ndarray, list]:
@@ -123,7 +124,7 @@ class RunPasses:
         Which trucks have loud engine brakes, and how loud.
     receivers, receiver_stream : ReceiverPass and TraceWriter, optional
         The levels at the scenario's receivers, and the stream of their step levels
-        (:data:`RECEIVER_LEVEL_COLUMNS`).
+        (:attr:`ReceiverPass.level_columns <hvsumo.receivers.ReceiverPass>`).
     """
 
     def __init__(self, trucks: dict[str, TruckSpec], controlled: bool, layout: NetworkLayout,
@@ -135,6 +136,7 @@ class RunPasses:
         self.trucks, self.controlled, self.layout, self.step_s = trucks, controlled, layout, step_s
         self.trace, self.sources, self.bands = trace, sources, output.bands
         self._truck_index = {t: i for i, t in enumerate(trucks)}
+        self._type_index = {t: i for i, t in enumerate(vehicle_types)}
         specs = list(trucks.values())
         fleet = stack_trucks(specs) if specs else None
         self._coefficients = AccelerationCoefficients.of(fleet) if specs else None
@@ -170,8 +172,9 @@ class RunPasses:
                 self.maps[direction].add_dwell(step_times, self.step_s, [], [], [], [], [], [],
                                                [])
             if self.receivers is not None:
-                self._receivers(step_times, np.zeros(0), np.zeros(0), np.zeros(0, bool),
-                                np.zeros((0, 8)), np.zeros(0, bool))
+                none, bands = np.zeros(0), np.zeros((0, N_BANDS))
+                self._receivers(step_times, none, none, none.astype(bool), none.astype(np.intp),
+                                none.astype(object), bands, bands, none.astype(bool))
             return
         time_s = chunk.column("timestep_time").to_numpy()
         ids = chunk.column("vehicle_id")
@@ -211,17 +214,22 @@ class RunPasses:
         axles = np.full(n, 4.0)  # (cars: unused by their category 1 rolling noise)
         axles[heavy] = self._axles[truck[heavy]]
         em = self.emission
-        spectra = self.bands or self.receivers is not None
+        slope = grade if em.gradient_correction else 0.0
         if em.model == "cnossos":
             rolling, engine, total, bands = cnossos_vehicle_levels(
-                speed, heavy, axles, grade if em.gradient_correction else 0.0, em.temperature_c,
-                em.coefficients, spectra, brake_db)
+                speed, heavy, axles, slope, em.temperature_c, em.coefficients, self.bands,
+                brake_db)
         else:
-            rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, load, spectra,
-                                                           brake_db)
+            rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, load,
+                                                           self.bands, brake_db)
         if self.receivers is not None:
-            octaves = bands if em.model == "cnossos" else third_octaves_to_octaves(bands)
-            self._receivers(step_times, time_s, chainage, south, octaves, heavy)
+            rolling_w, engine_w = cnossos_octave_sound_power(
+                speed, heavy, axles, slope, em.temperature_c, em.coefficients, brake_db) \
+                if em.model == "cnossos" else octave_sound_power(speed, heavy, axles, load,
+                                                                 brake_db)
+            kind = np.array([self._type_index[t] for t in names], np.intp)[type_code]
+            self._receivers(step_times, time_s, chainage, south, kind, id_values, rolling_w,
+                            engine_w, engine_brake)
 
         direction = np.where(south, "south", "north").astype(object)
         columns = {
@@ -263,10 +271,10 @@ class RunPasses:
                     crossed.vehicle_id == self.descent_reference.vehicle_id.iloc[0]).any():
                 self._keep_descent_reference(crossed)
 
-    def _receivers(self, step_times, time_s, chainage, south, octaves, heavy) -> None:
-        series = self.receivers.add(step_times, time_s, chainage, south, octaves, heavy)
+    def _receivers(self, step_times, *rows) -> None:
+        series = self.receivers.add(step_times, *rows)
         if self.receiver_stream is not None:
-            self.receiver_stream.append({c: series[c].to_numpy() for c in RECEIVER_LEVEL_COLUMNS})
+            self.receiver_stream.append(series)
 
     def _loud(self, ids: np.ndarray, braking: np.ndarray) -> np.ndarray:
         """Whether each row's vehicle has a loud engine brake: drawn once per vehicle from the

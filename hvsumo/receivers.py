@@ -8,14 +8,24 @@ absorption, the general-method ground term; flat ground at local heights, no bar
 and stored as the linear factor 10^((A_f,k − A_k)/10) with the A-weighting A_f. A run's
 propagation then costs one gather and one energy sum per vehicle-step and receiver:
 
-    E_rec(step) = Σ_vehicles Σ_k 10^(L_W,k/10) · 10^((A_f,k − A_k(rec, position))/10)
+    E_rec(step) = Σ_vehicles Σ_k W_k · 10^((A_f,k − A_k(rec, position))/10)
 
-and the step's level at the receiver is L_Aeq,step = 10·lg E_rec(step) (+ 2.5 dB 1 m in front of
-a façade). No ambient noise is modelled: a step without vehicles is floored at 0 dB(A).
+with the vehicle's octave-band sound power W_k [pW] (rolling and engine parts apart:
+:func:`hvsumo.emission.octave_sound_power`), and the step's level at the receiver is
+L_Aeq,step = 10·lg E_rec(step) (+ 2.5 dB 1 m in front of a façade). No ambient noise is
+modelled: a step without vehicles is floored at 0 dB(A).
 
-Memory: the tables hold n_receivers × n_positions × 8 float32 per direction (50 receivers on
-5 km: 8 MB); the step series 2 × 4 bytes per receiver and step (a day of 0.5 s steps and 50
-receivers: 69 MB), for the metrics at the end.
+What is kept, per receiver:
+
+* the step levels' energy (float32, 4 bytes a step: a day of 0.5 s steps is 0.7 MB), for LA10,
+  LA90 and LAmax, whose time base is the step;
+* per clock hour, the energy of each vehicle type and of the engines (LAeq per hour and the
+  shares);
+* per heavy vehicle, its own pass-by: the energy it brings (SEL), its engines' part, its
+  highest step level (LAmax), the time of that maximum and whether a loud engine brake worked
+  then.
+
+The step series of every part are streamed to ``receiver_levels.parquet`` as they come.
 """
 
 from __future__ import annotations
@@ -27,7 +37,14 @@ from hvsumo.cortn import FACADE_CORRECTION_DB
 from hvsumo.decibel import to_energy, to_level
 from hvsumo.errors import InputError
 from hvsumo.layout import NetworkLayout
-from hvsumo.metrics import hourly_laeq, period_metrics
+from hvsumo.metrics import (
+    HOUR_S,
+    NSW_NIGHT,
+    nsw_max_noise_events,
+    percentile_level,
+    period_mask,
+    period_metrics,
+)
 from hvsumo.octaves import octave_a_weighting
 from hvsumo.propagation import attenuation_matrix
 from hvsumo.scenario import PropagationSpec, Receiver
@@ -40,20 +57,81 @@ SOURCE_HEIGHT_M = 0.5
 TABLE_STEP_M = 1.0
 #: Floor of a step's level at a receiver [dB(A)]: no ambient noise is modelled.
 FLOOR_DBA = 0.0
+#: Vehicle-steps gathered at once (bounds the gather's temporary memory: block × receivers × 8
+#: float32).
+_ROW_BLOCK = 4096
+#: Columns of ``receiver_levels.parquet``: per step and receiver, the step's LAeq and the heavy
+#: vehicles' and the engines' parts of it [dB(A)]; then ``<type>_LAeq_dBA`` per vehicle type.
+RECEIVER_LEVEL_COLUMNS: dict[str, str] = {
+    "time_s": "float64", "receiver": "string", "LAeq_dBA": "float64",
+    "heavy_LAeq_dBA": "float64", "engine_LAeq_dBA": "float64"}
 
 
-def receiver_positions(receivers: tuple[Receiver, ...], layout: NetworkLayout) -> np.ndarray:
-    """Receivers' (x, y, z) [m]: at their chainage on the northbound centre line, *offset_m* to
-    the left of its direction of travel, *height_m* above the road there; shape (n, 3)."""
-    c = np.array([r.chainage_m for r in receivers], float)
-    point = layout.centre_at("north", c)
-    ahead = layout.centre_at("north", np.minimum(c + 1.0, layout.length_m)) - layout.centre_at(
-        "north", np.maximum(c - 1.0, 0.0))
+def _left_normals(layout: NetworkLayout, chainage_m: np.ndarray) -> np.ndarray:
+    """Unit plan vectors to the left of the northbound direction of travel, shape (n, 2)."""
+    ahead = layout.centre_at("north", np.minimum(chainage_m + 1.0, layout.length_m)) \
+        - layout.centre_at("north", np.maximum(chainage_m - 1.0, 0.0))
     tangent = ahead[:, :2] / np.hypot(ahead[:, 0], ahead[:, 1])[:, None]
-    left = np.column_stack([-tangent[:, 1], tangent[:, 0]])
-    offset = np.array([r.offset_m for r in receivers], float)[:, None]
+    return np.column_stack([-tangent[:, 1], tangent[:, 0]])
+
+
+def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
+                    source: str | None = None) -> pd.DataFrame:
+    """Where the receivers are: both along the road and in network coordinates.
+
+    A receiver along the road lies *offset_m* to the left of the northbound centre line at its
+    chainage, *height_m* above the road there. A receiver given by (x, y, z) gets the chainage
+    of its nearest point on that line (to :data:`TABLE_STEP_M`), its signed plan offset, and
+    its height above the road there (flat ground at the road's elevation between them, as the
+    propagation assumes).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per receiver: ``name``, ``x_m``, ``y_m``, ``z_m``, ``chainage_m``,
+        ``offset_m``, ``height_m`` [m], ``facade`` and ``line`` ("" off the receiver lines).
+
+    Raises
+    ------
+    InputError
+        A chainage beyond the road, or a receiver by coordinates below the road surface.
+    """
+    n = len(receivers)
+    chainage, offset = np.zeros(n), np.zeros(n)
     height = np.array([r.height_m for r in receivers], float)
-    return np.column_stack([point[:, :2] + offset * left, point[:, 2] + height])
+    by_xyz = np.array([r.xyz_m is not None for r in receivers], bool)
+    for i, r in enumerate(receivers):
+        if r.xyz_m is None:
+            if r.chainage_m > layout.length_m:
+                raise InputError(f"receivers[{i}].chainage_m: {r.chainage_m:g} m is beyond the "
+                                 f"road; expected at most {layout.length_m:g} m", source)
+            chainage[i], offset[i] = r.chainage_m, r.offset_m
+    xyz = np.zeros((n, 3))
+    if by_xyz.any():
+        samples = np.arange(0.0, layout.length_m + TABLE_STEP_M / 2, TABLE_STEP_M)
+        line = layout.centre_at("north", samples)
+        for i in np.flatnonzero(by_xyz):
+            x, y, z = receivers[i].xyz_m
+            k = int(np.argmin(np.hypot(line[:, 0] - x, line[:, 1] - y)))
+            left = _left_normals(layout, samples[k:k + 1])[0]
+            chainage[i] = samples[k]
+            offset[i] = float(np.dot([x - line[k, 0], y - line[k, 1]], left))
+            height[i] = z - line[k, 2]
+            if height[i] <= 0:
+                raise InputError(f"receivers[{i}].z_m: {z:g} m is not above the road surface "
+                                 f"there ({line[k, 2]:.2f} m at chainage {samples[k]:g} m); "
+                                 "expected a receiver above the ground", source)
+            xyz[i] = (x, y, z)
+    along = ~by_xyz
+    if along.any():
+        point = layout.centre_at("north", chainage[along])
+        xyz[along] = np.column_stack([
+            point[:, :2] + offset[along][:, None] * _left_normals(layout, chainage[along]),
+            point[:, 2] + height[along]])
+    return pd.DataFrame({
+        "name": [r.name for r in receivers], "x_m": xyz[:, 0], "y_m": xyz[:, 1],
+        "z_m": xyz[:, 2], "chainage_m": chainage, "offset_m": offset, "height_m": height,
+        "facade": [r.facade for r in receivers], "line": [r.line or "" for r in receivers]})
 
 
 class ReceiverPass:
@@ -66,97 +144,300 @@ class ReceiverPass:
     layout : NetworkLayout
     step_s : float
         SUMO step [s] (the time base of the step levels).
+    vehicle_types : tuple of str
+        Every vehicle type of the scenario (the per-type parts).
+    heavy_types : collection of str
+        The heavy ones (their pass-bys are the events).
     start_clock_s : float
         Time of day at simulation time 0 [s after midnight] (the NSW periods).
     source : str, optional
-        The scenario file (for the error of a receiver beyond the road).
+        The scenario file (for the errors of misplaced receivers).
     """
 
     def __init__(self, receivers: tuple[Receiver, ...], propagation: PropagationSpec,
-                 layout: NetworkLayout, step_s: float, start_clock_s: float = 0.0,
-                 source: str | None = None):
+                 layout: NetworkLayout, step_s: float, vehicle_types: tuple[str, ...],
+                 heavy_types=(), start_clock_s: float = 0.0, source: str | None = None):
         self.receivers, self.step_s, self.start_clock_s = receivers, step_s, start_clock_s
-        for i, r in enumerate(receivers):
-            if r.chainage_m > layout.length_m:
-                raise InputError(f"receivers[{i}].chainage_m: {r.chainage_m:g} m is beyond the "
-                                 f"road; expected at most {layout.length_m:g} m", source)
-        self.xyz = receiver_positions(receivers, layout)
-        heights = np.array([r.height_m for r in receivers], float)
-        self._facade = np.array([FACADE_CORRECTION_DB if r.facade else 0.0 for r in receivers])
+        self.sites = place_receivers(receivers, layout, source)
+        self.types = tuple(vehicle_types)
+        self._heavy_type = np.array([t in set(heavy_types) for t in self.types], bool)
+        self._facade = np.where(self.sites.facade.to_numpy(bool), FACADE_CORRECTION_DB, 0.0)
         self.positions = np.arange(0.0, layout.length_m + TABLE_STEP_M / 2, TABLE_STEP_M)
+        xyz = self.sites[["x_m", "y_m", "z_m"]].to_numpy()
         weighting = octave_a_weighting()
         self._tables = {}
         for direction in layout.routes:
             attenuation = attenuation_matrix(
-                layout.centre_at(direction, self.positions), self.xyz, SOURCE_HEIGHT_M, heights,
-                propagation.ground, propagation.temperature_c, propagation.humidity_pct)
-            self._tables[direction] = to_energy(weighting - attenuation).astype(np.float32)
+                layout.centre_at(direction, self.positions), xyz, SOURCE_HEIGHT_M,
+                self.sites.height_m.to_numpy(), propagation.ground, propagation.temperature_c,
+                propagation.humidity_pct)
+            # laid out (position, receiver, band): a gather copies whole rows
+            self._tables[direction] = np.ascontiguousarray(
+                to_energy(weighting - attenuation).astype(np.float32).transpose(1, 0, 2))
+        n_rec, n_types = len(receivers), len(self.types)
+        self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
+                              **{f"{t}_LAeq_dBA": "float64" for t in self.types}}
         self._times: list[np.ndarray] = []
-        self._total: list[np.ndarray] = []
-        self._heavy: list[np.ndarray] = []
+        self._energy: list[np.ndarray] = []            # (n_rec, steps) float32 per chunk
+        self._hours: dict[int, np.ndarray] = {}         # hour → (n_rec, types + engine)
+        self._hour_steps: dict[int, int] = {}
+        self._ids: dict[str, int] = {}                  # heavy vehicle → row of the events
+        self._event_type: list[int] = []
+        self._event_south: list[bool] = []
+        shape = (0, n_rec)
+        self._ev = {"energy": np.zeros(shape), "engine": np.zeros(shape),
+                    "max": np.zeros(shape), "t_max": np.zeros(shape),
+                    "brake": np.zeros(shape, bool)}
+        self._n_types = n_types
 
     def add(self, step_times: np.ndarray, time_s: np.ndarray, chainage_m: np.ndarray,
-            south: np.ndarray, octave_db: np.ndarray, heavy: np.ndarray) -> pd.DataFrame:
-        """One chunk of whole steps: the rows' front chainage [m], carriageway, unweighted sound
-        power per octave band [dB re 1 pW] (shape (n, 8)) and heavy flag; returns the chunk's
-        time series (time_s, receiver, LAeq_dBA, heavy_LAeq_dBA)."""
+            south: np.ndarray, vehicle_type: np.ndarray, vehicle_id: np.ndarray,
+            rolling_w: np.ndarray, engine_w: np.ndarray, engine_brake: np.ndarray
+            ) -> dict[str, np.ndarray]:
+        """One chunk of whole steps.
+
+        Parameters
+        ----------
+        step_times : numpy.ndarray
+            The chunk's step times [s], sorted (steps without vehicles included).
+        time_s, chainage_m, south : numpy.ndarray
+            Per row: step time [s], front chainage [m] (NaN off the road), opposite
+            carriageway.
+        vehicle_type : numpy.ndarray
+            Per row, the index of its type in *vehicle_types* (int).
+        vehicle_id : numpy.ndarray
+            Per row, the vehicle's id.
+        rolling_w, engine_w : numpy.ndarray
+            Per row, octave-band sound power of the rolling and engine parts [pW], shape (n, 8)
+            (:func:`~hvsumo.emission.octave_sound_power`).
+        engine_brake : numpy.ndarray
+            Per row, whether a loud engine brake works.
+
+        Returns
+        -------
+        dict
+            The chunk's step series (:attr:`level_columns`), receiver by receiver.
+        """
         steps = np.unique(step_times)
-        n_rec = len(self.receivers)
-        total = np.zeros((n_rec, len(steps)))
-        heavy_part = np.zeros((n_rec, len(steps)))
-        on = np.isfinite(chainage_m)
-        position = np.clip(np.rint(np.where(on, chainage_m, 0.0) / TABLE_STEP_M).astype(np.intp),
-                           0, len(self.positions) - 1)
-        step = np.searchsorted(steps, time_s)
-        energy = to_energy(octave_db)
+        n_rec, n_steps, n_types = len(self.receivers), len(steps), self._n_types
+        rows = np.flatnonzero(np.isfinite(chainage_m))
+        position = np.clip(np.rint(chainage_m[rows] / TABLE_STEP_M).astype(np.intp), 0,
+                           len(self.positions) - 1)
+        # (row, band, part): the rolling and engine sound power
+        power = np.stack([rolling_w[rows], engine_w[rows]], axis=-1).astype(np.float32)
+        received = np.zeros((len(rows), n_rec, 2), np.float32)  # (row, receiver, part)
         for direction, table in self._tables.items():
-            rows = np.flatnonzero(on & (south if direction == "south" else ~south))
-            if not len(rows):
-                continue
-            at_receivers = np.einsum("rnk,nk->rn", table[:, position[rows], :], energy[rows])
-            weights_heavy = np.asarray(heavy, bool)[rows]
-            for r in range(n_rec):
-                total[r] += np.bincount(step[rows], at_receivers[r], minlength=len(steps))
-                heavy_part[r] += np.bincount(step[rows], np.where(weights_heavy,
-                                                                  at_receivers[r], 0.0),
-                                             minlength=len(steps))
+            mine = np.flatnonzero(south[rows] if direction == "south" else ~south[rows])
+            for block in range(0, len(mine), _ROW_BLOCK):
+                at = mine[block:block + _ROW_BLOCK]
+                received[at] = np.matmul(table[position[at]], power[at])
+        total = received[:, :, 0] + received[:, :, 1]
+        kinds = np.asarray(vehicle_type)[rows]
+        step = np.searchsorted(steps, time_s[rows])
+        # per (step, type) group, in one pass over the rows sorted by it
+        key = step * n_types + kinds
+        order = np.argsort(key, kind="stable")
+        starts = np.flatnonzero(np.r_[True, np.diff(key[order]) != 0]) if len(rows) else \
+            np.zeros(0, np.intp)
+        by_type = np.zeros((n_steps * n_types, n_rec))
+        engine = np.zeros((n_steps, n_rec))
+        if len(rows):
+            groups = key[order][starts]
+            by_type[groups] = np.add.reduceat(total[order], starts, axis=0, dtype=float)
+            np.add.at(engine, groups // n_types, np.add.reduceat(
+                received[order, :, 1], starts, axis=0, dtype=float))
+        by_type = by_type.reshape(n_steps, n_types, n_rec).transpose(2, 0, 1)  # (rec, step, type)
+        engine = engine.T
+        energy = by_type.sum(axis=2)
         self._times.append(steps)
-        self._total.append(total.astype(np.float32))
-        self._heavy.append(heavy_part.astype(np.float32))
-        level = self._level(total)
-        return pd.DataFrame({
-            "time_s": np.tile(steps, n_rec),
-            "receiver": np.repeat([r.name for r in self.receivers], len(steps)),
-            "LAeq_dBA": level.ravel(),
-            "heavy_LAeq_dBA": self._level(heavy_part).ravel(),
-        })
+        self._energy.append(energy.astype(np.float32))
+        hour = np.floor((self.start_clock_s + steps) / HOUR_S).astype(np.int64)
+        for h in np.unique(hour):
+            in_hour = hour == h
+            sums = np.concatenate([by_type[:, in_hour].sum(axis=1),
+                                   engine[:, in_hour].sum(axis=1)[:, None]], axis=1)
+            self._hours[int(h)] = self._hours.get(int(h), 0.0) + sums
+            self._hour_steps[int(h)] = self._hour_steps.get(int(h), 0) + int(in_hour.sum())
+        heavy_rows = np.flatnonzero(self._heavy_type[kinds])
+        if len(heavy_rows):
+            self._add_events(heavy_rows, time_s[rows], np.asarray(vehicle_id)[rows], kinds,
+                             south[rows], total, received[:, :, 1],
+                             np.asarray(engine_brake)[rows])
+        series = {"time_s": np.tile(steps, n_rec),
+                  "receiver": np.repeat(self.sites.name.to_numpy(object), n_steps),
+                  "LAeq_dBA": self._level(energy).ravel(),
+                  "heavy_LAeq_dBA": self._level(by_type[:, :, self._heavy_type].sum(2)).ravel(),
+                  "engine_LAeq_dBA": self._level(engine).ravel()}
+        for k, t in enumerate(self.types):
+            series[f"{t}_LAeq_dBA"] = self._level(by_type[:, :, k]).ravel()
+        return series
+
+    def _add_events(self, rows, time_s, ids, kinds, south, total, engine, brake) -> None:
+        """Fold the heavy rows of a chunk into their vehicles' pass-bys at every receiver
+        (*total* and *engine*: energies at the receivers, shape (rows, receivers))."""
+        codes, unique = pd.factorize(ids[rows])
+        unique = pd.Index(unique)
+        new = [v for v in unique if v not in self._ids]
+        if new:
+            _, first = np.unique(codes, return_index=True)  # each vehicle's first row
+            for v in new:
+                row = rows[first[unique.get_loc(v)]]
+                self._ids[v] = len(self._ids)
+                self._event_type.append(int(kinds[row]))
+                self._event_south.append(bool(south[row]))
+            grow = len(self._ids) - len(self._ev["energy"])
+            for key, values in self._ev.items():
+                self._ev[key] = np.concatenate([values, np.zeros((grow, values.shape[1]),
+                                                                 values.dtype)])
+        slot = np.array([self._ids[v] for v in unique], np.intp)
+        by_code = np.argsort(codes, kind="stable")
+        order = rows[by_code]
+        sorted_codes = codes[by_code]
+        starts = np.flatnonzero(np.r_[True, sorted_codes[1:] != sorted_codes[:-1]])
+        e = total[order]
+        peak = np.maximum.reduceat(e, starts, axis=0)
+        counts = np.diff(np.r_[starts, len(order)])
+        hit = e >= np.repeat(peak, counts, axis=0)
+        at = np.minimum.reduceat(np.where(hit, np.arange(len(order))[:, None], len(order)),
+                                 starts, axis=0)
+        ev = self._ev
+        ev["energy"][slot] += np.add.reduceat(e, starts, axis=0, dtype=float)
+        ev["engine"][slot] += np.add.reduceat(engine[order], starts, axis=0, dtype=float)
+        higher = peak > ev["max"][slot]
+        ev["max"][slot] = np.where(higher, peak, ev["max"][slot])
+        ev["t_max"][slot] = np.where(higher, time_s[order][at], ev["t_max"][slot])
+        ev["brake"][slot] = np.where(higher, brake[order][at], ev["brake"][slot])
 
     def _level(self, energy: np.ndarray) -> np.ndarray:
-        """Step levels [dB(A)] of energies (n_rec, n), floored, with the façade correction."""
-        return np.maximum(to_level(np.maximum(energy, 1e-300)), FLOOR_DBA) + self._facade[:, None]
+        """Step levels [dB(A)] of energies (n_rec, …), floored, with the façade correction."""
+        facade = self._facade.reshape((-1,) + (1,) * (np.ndim(energy) - 1))
+        return np.maximum(to_level(np.maximum(energy, 1e-300)), FLOOR_DBA) + facade
+
+    def _series(self) -> tuple[np.ndarray, np.ndarray]:
+        """(step times [s], step levels [dB(A)] per receiver (n_rec, steps))."""
+        if not self._times:
+            return np.zeros(0), np.zeros((len(self.receivers), 0))
+        return (np.concatenate(self._times),
+                self._level(np.concatenate(self._energy, axis=1).astype(float)))
+
+    def hours(self) -> pd.DataFrame:
+        """Per receiver and clock hour of the run: LAeq(1h), LA10(1h), LAmax(1h) [dB(A)], the
+        heavy vehicles' and the engines' shares of the energy and the heavy pass-bys whose
+        maximum falls in the hour. ``hour`` counts from midnight of the first day;
+        ``clock`` is its time of day; an hour only partly run gives the part run."""
+        times, levels = self._series()
+        if not len(times):
+            return pd.DataFrame()
+        hour = np.floor((self.start_clock_s + times) / HOUR_S).astype(np.int64)
+        events = self.events()
+        passbys = events.groupby(["receiver", "hour"]).size().to_dict() if len(events) else {}
+        rows = []
+        for k, name in enumerate(self.sites.name):
+            hours, laeq_1h = self._hourly(k)
+            for h, level in zip(hours, laeq_1h, strict=True):
+                sums = self._hours[h][k]
+                energy = sums[:-1].sum()
+                step_levels = levels[k, hour == h]
+                rows.append({
+                    "receiver": name, "hour": int(h), "clock": f"{h % 24:02d}:00",
+                    "steps": len(step_levels), "LAeq_1h_dBA": float(level),
+                    "LA10_1h_dBA": float(percentile_level(step_levels, 10.0)),
+                    "LAmax_1h_dBA": float(step_levels.max()),
+                    "heavy_energy_share": float(sums[:-1][self._heavy_type].sum() / energy)
+                    if energy > 0 else 0.0,
+                    "engine_energy_share": float(sums[-1] / energy) if energy > 0 else 0.0,
+                    "heavy_passbys": int(passbys.get((name, h), 0)),
+                })
+        return pd.DataFrame(rows)
+
+    def events(self) -> pd.DataFrame:
+        """The heavy-vehicle pass-bys at every receiver: one row per heavy vehicle and receiver
+        it was heard at, with the time of its maximum [s], its ``LAmax_dBA`` (its own highest
+        step level) and ``SEL_dBA`` = 10·lg(Σ 10^(L/10)·Δt / 1 s) [dB(A)], its engines' share
+        of that energy, whether a loud engine brake worked at the maximum, the LAeq(1h) of the
+        receiver in that clock hour and the NSW maximum-noise screening tests
+        (:func:`~hvsumo.metrics.nsw_max_noise_events`: LAmax > 65 dB(A); LAmax − LAeq(1h)
+        ≥ 15 dB) and whether the maximum falls in the NSW night (22:00–07:00)."""
+        ev = self._ev
+        vehicle, receiver = np.nonzero(ev["energy"] > 0)
+        if not len(vehicle):
+            return pd.DataFrame(columns=[
+                "receiver", "vehicle_id", "vehicle_type", "direction", "time_s", "hour",
+                "LAmax_dBA", "SEL_dBA", "engine_share", "engine_brake", "LAeq_1h_dBA",
+                "over_65_dBA", "over_LAeq_1h_by_15_dB", "night"])
+        ids = np.array(list(self._ids), object)
+        facade = self._facade[receiver]
+        t_max = ev["t_max"][vehicle, receiver]
+        lamax = to_level(ev["max"][vehicle, receiver]) + facade
+        frame = pd.DataFrame({
+            "receiver": self.sites.name.to_numpy(object)[receiver],
+            "vehicle_id": ids[vehicle],
+            "vehicle_type": np.array(self.types, object)[np.array(self._event_type)[vehicle]],
+            "direction": np.where(np.array(self._event_south)[vehicle], "south", "north"),
+            "time_s": t_max,
+            "hour": np.floor((self.start_clock_s + t_max) / HOUR_S).astype(np.int64),
+            "LAmax_dBA": lamax,
+            "SEL_dBA": to_level(ev["energy"][vehicle, receiver] * self.step_s) + facade,
+            "engine_share": ev["engine"][vehicle, receiver] / ev["energy"][vehicle, receiver],
+            "engine_brake": ev["brake"][vehicle, receiver],
+        })
+        frame["LAeq_1h_dBA"] = np.nan
+        for k in range(len(self.receivers)):
+            mine = np.flatnonzero(receiver == k)
+            hours, laeq_1h = self._hourly(k)
+            screened = nsw_max_noise_events(lamax[mine], t_max[mine], hours, laeq_1h,
+                                            self.start_clock_s, period=None)
+            at = np.searchsorted(hours, frame.hour.to_numpy()[mine])
+            frame.loc[mine, "LAeq_1h_dBA"] = laeq_1h[np.minimum(at, len(hours) - 1)]
+            frame.loc[mine, "over_65_dBA"] = screened["above_threshold"]
+            frame.loc[mine, "over_LAeq_1h_by_15_dB"] = screened["emergent"]
+        frame["night"] = period_mask(self.start_clock_s + t_max, *NSW_NIGHT)
+        frame = frame.astype({"over_65_dBA": bool, "over_LAeq_1h_by_15_dB": bool})
+        return frame.sort_values(["receiver", "time_s"], kind="stable").reset_index(drop=True)
+
+    def _hourly(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(clock hours, LAeq(1h) [dB(A)]) of receiver *k*."""
+        hours = np.array(sorted(self._hours), np.int64)
+        energy = np.array([self._hours[h][k, :-1].sum() / self._hour_steps[h] for h in hours])
+        return hours, np.maximum(to_level(np.maximum(energy, 1e-300)), FLOOR_DBA) \
+            + self._facade[k]
 
     def metrics(self) -> pd.DataFrame:
-        """Per receiver: position, and LAeq over the run, LA10, LA90, LAmax (time base: the
-        step), LAeq(15h) day 07–22 and LAeq(9h) night 22–07 and LA10(18h) 06–24 where the run
-        covers them whole (else NaN), the highest hourly LAeq and the heavy vehicles' share of
-        the energy."""
-        times = np.concatenate(self._times) if self._times else np.zeros(0)
-        total = np.concatenate(self._total, axis=1) if self._total else np.zeros((0, 0))
-        heavy = np.concatenate(self._heavy, axis=1) if self._heavy else np.zeros((0, 0))
+        """Per receiver: position (:func:`place_receivers`), LAeq over the run, LA10, LA90,
+        LAmax (time base: the step), LAeq(15h) day 07–22 and LAeq(9h) night 22–07 and
+        LA10(18h) 06–24 where the run covers them whole (else NaN), the highest hourly LAeq,
+        the heavy vehicles' and the engines' shares of the energy, and the heavy pass-bys:
+        their number, those with LAmax > 65 dB(A), with LAmax − LAeq(1h) ≥ 15 dB (also at night
+        only), and those whose maximum came with a loud engine brake."""
+        times, levels = self._series()
+        events = self.events()
+        total = sum(self._hours.values()) if self._hours else np.zeros(
+            (len(self.receivers), self._n_types + 1))
         rows = []
-        for k, r in enumerate(self.receivers):
-            levels = self._level(total[k:k + 1].astype(float))[0]
-            m = period_metrics(times, levels, self.step_s, self.start_clock_s)
-            _, hourly = hourly_laeq(times, levels, self.start_clock_s)
-            e_total, e_heavy = float(total[k].sum()), float(heavy[k].sum())
+        for k, name in enumerate(self.sites.name):
+            m = period_metrics(times, levels[k], self.step_s, self.start_clock_s) \
+                if len(times) else dict.fromkeys(("LAeq", "LA10", "LA90", "LAmax", "LAeq_day",
+                                                  "LAeq_night", "LA10_18h"), np.nan)
+            _, hourly = self._hourly(k) if self._hours else (None, np.zeros(0))
+            sums = total[k]
+            energy = sums[:-1].sum()
+            mine = events[events.receiver == name] if len(events) else events
             rows.append({
-                "name": r.name, "x_m": self.xyz[k, 0], "y_m": self.xyz[k, 1],
-                "z_m": self.xyz[k, 2], "chainage_m": r.chainage_m, "offset_m": r.offset_m,
-                "height_m": r.height_m, "facade": r.facade,
                 "LAeq_dBA": m["LAeq"], "LA10_dBA": m["LA10"], "LA90_dBA": m["LA90"],
                 "LAmax_dBA": m["LAmax"], "LAeq_15h_day_dBA": m["LAeq_day"],
                 "LAeq_9h_night_dBA": m["LAeq_night"], "LA10_18h_dBA": m["LA10_18h"],
                 "max_LAeq_1h_dBA": float(np.max(hourly)) if len(hourly) else np.nan,
-                "heavy_energy_share": e_heavy / e_total if e_total > 0 else 0.0,
+                "heavy_energy_share": float(sums[:-1][self._heavy_type].sum() / energy)
+                if energy > 0 else 0.0,
+                "engine_energy_share": float(sums[-1] / energy) if energy > 0 else 0.0,
+                "heavy_passbys": len(mine),
+                "passbys_over_65_dBA": int(mine.over_65_dBA.sum()) if len(mine) else 0,
+                "passbys_over_LAeq_1h_by_15_dB": int(mine.over_LAeq_1h_by_15_dB.sum())
+                if len(mine) else 0,
+                "night_passbys_over_65_dBA": int((mine.over_65_dBA & mine.night).sum())
+                if len(mine) else 0,
+                "night_passbys_over_LAeq_1h_by_15_dB": int(
+                    (mine.over_LAeq_1h_by_15_dB & mine.night).sum()) if len(mine) else 0,
+                "engine_brake_passbys": int(mine.engine_brake.sum()) if len(mine) else 0,
             })
-        return pd.DataFrame(rows)
+        return pd.concat([self.sites.reset_index(drop=True), pd.DataFrame(rows)], axis=1)

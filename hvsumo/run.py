@@ -30,7 +30,6 @@ from hvsumo.interrupts import stop_on_signals
 from hvsumo.layout import NetworkLayout
 from hvsumo.network import network_for_profile
 from hvsumo.passes import (
-    RECEIVER_LEVEL_COLUMNS,
     ControlLogReader,
     EngineBrakeNoise,
     RunPasses,
@@ -133,15 +132,17 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     for stale in (fcd_path, log_path):
         stale.unlink(missing_ok=True)
 
+    # the receivers are placed (and checked) before SUMO runs
+    receivers = ReceiverPass(scenario.receivers, scenario.propagation, layout, scenario.step_s,
+                             (*scenario.trucks, *scenario.cars), scenario.trucks,
+                             scenario.start_clock_s, str(scenario.path)) \
+        if scenario.receivers else None
     with stop_on_signals() as stop:
         started = time.perf_counter()
         stepped = _step_sumo(scenario, net, layout.route_edges, routes, sumo_dir, fcd_path,
                              log_path, trucks, gui, progress, stop)
         sumo_s = time.perf_counter() - started
         partial = stepped.partial
-        receivers = ReceiverPass(scenario.receivers, scenario.propagation, layout,
-                                 scenario.step_s, scenario.start_clock_s, str(scenario.path)) \
-            if scenario.receivers else None
         try:
             with (TraceWriter(out / spec.trace, metadata) as trace,
                   TraceWriter(out / spec.point_sources, metadata,
@@ -220,7 +221,10 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
     write_table(out / "point_source_map.csv", map_df, metadata)
     if passes.receivers is not None:
         write_table(out / "receivers.csv", passes.receivers.metrics(), metadata)
-        summary["outputs"].update(receivers="receivers.csv",
+        write_table(out / "receiver_hours.csv", passes.receivers.hours(), metadata)
+        write_table(out / "receiver_events.csv", passes.receivers.events(), metadata)
+        summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
+                                  receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
     if spec.figures and not partial:
         summary["figures"] = write_run_figures(out, scenario, layout, reference_trucks, map_df,
@@ -236,7 +240,7 @@ def _receiver_stream(out: Path, metadata: dict[str, str], receivers):
         yield None
         return
     with TraceWriter(out / "receiver_levels.parquet", metadata,
-                     columns=RECEIVER_LEVEL_COLUMNS) as stream:
+                     columns=receivers.level_columns) as stream:
         yield stream
 
 

@@ -53,7 +53,8 @@ SCENARIO_KEYS = {"name", "network", "profile", "lanes", "speed_limit_kmh", "dura
 FLOW_KEYS = {"vehicle", "number", "vehs_per_hour", "poisson", "begin_s", "end_s",
              "depart_speed_kmh", "depart_lane", "direction"}
 EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction"}
-RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade"}
+RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", "y_m", "z_m"}
+RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
 PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct"}
 OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands",
                "figures"}
@@ -122,17 +123,24 @@ class EmissionSpec:
 
 @dataclass(frozen=True)
 class Receiver:
-    """A receiver (a house): ``chainage_m`` along the road and ``offset_m`` from its reference
-    line (the centre line of the northbound carriageway; positive to the left in the direction
-    of travel, i.e. away from the opposite carriageway in left-hand traffic) [m],
-    ``height_m`` above the road's surface at that chainage [m]; ``facade``: 1 m in front of a
-    façade (+2.5 dB on its levels)."""
+    """A receiver (a house), placed along the road or by network coordinates.
+
+    Along the road: ``chainage_m`` and ``offset_m`` from the reference line (the centre line of
+    the northbound carriageway; positive to the left in the direction of travel, i.e. away from
+    the opposite carriageway in left-hand traffic) [m], ``height_m`` above the road's surface at
+    that chainage [m]. By coordinates: ``xyz_m`` = (x, y, z) in the network's coordinates [m]
+    (z the receiver's own elevation; its chainage, offset and height are then those of its
+    nearest point on the reference line). ``facade``: 1 m in front of a façade (+2.5 dB on its
+    levels); ``line``: the ``[[receiver_lines]]`` it belongs to, if any.
+    """
 
     name: str
-    chainage_m: float
-    offset_m: float
+    chainage_m: float | None = None
+    offset_m: float | None = None
     height_m: float = 1.5
     facade: bool = False
+    xyz_m: tuple[float, float, float] | None = None
+    line: str | None = None
 
 
 @dataclass(frozen=True)
@@ -282,7 +290,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         raise InputError(f"TOML syntax error: {err}", source) from None
     root = TomlTable(data, "", source)
     root.finish({"scenario", "trucks", "cars", "flows", "output", "emission", "receivers",
-                 "propagation"})
+                 "receiver_lines", "propagation"})
     base = path.parent
 
     sc = TomlTable(data.get("scenario", {}), "scenario", source, SCENARIO_KEYS)
@@ -373,7 +381,8 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                              "[-30, 50] °C"),
         gradient_correction=em.get("gradient_correction", bool, default=True),
     )
-    receivers = _receivers(data.get("receivers", []), source)
+    receivers = _receivers(data.get("receivers", []), data.get("receiver_lines", []),
+                           source)
     pr = TomlTable(data.get("propagation", {}), "propagation", source, PROPAGATION_KEYS)
     ground = pr.get("ground_factor", (float, list), default=0.0, check=_is_ground,
                     expect="G in [0, 1], or [G_source, G_middle, G_receiver]")
@@ -460,25 +469,54 @@ def _is_ground(value) -> bool:
         not isinstance(value, list) or len(values) == 3)
 
 
-def _receivers(tables, source: str) -> tuple[Receiver, ...]:
-    """The ``[[receivers]]`` tables: unique names, a chainage ≥ 0, heights in (0, 100] m."""
-    if not isinstance(tables, list):
-        raise InputError("receivers: expected [[receivers]] tables", source)
+def _receivers(tables, lines, source: str) -> tuple[Receiver, ...]:
+    """The ``[[receivers]]`` tables (along the road, or by x_m, y_m, z_m) and the receivers of
+    the ``[[receiver_lines]]`` (one per offset, named ``<line>_<offset>m``); unique names."""
+    for key, value in (("receivers", tables), ("receiver_lines", lines)):
+        if not isinstance(value, list):
+            raise InputError(f"{key}: expected [[{key}]] tables", source)
     out = []
     for i, table in enumerate(tables):
         r = TomlTable(table, f"receivers[{i}]", source, RECEIVER_KEYS)
-        out.append(Receiver(
-            name=r.get("name", str, check=bool, expect="a non-empty string"),
-            chainage_m=r.get("chainage_m", float, check=lambda v: v >= 0,
-                             expect="a chainage ≥ 0 m"),
-            offset_m=r.get("offset_m", float, check=lambda v: abs(v) >= 1,
-                           expect="a lateral distance of at least 1 m from the reference line"),
-            height_m=r.get("height_m", float, default=1.5, check=lambda v: 0 < v <= 100,
-                           expect="a height in (0, 100] m"),
-            facade=r.get("facade", bool, default=False)))
+        name = r.get("name", str, check=bool, expect="a non-empty string")
+        facade = r.get("facade", bool, default=False)
+        if {"x_m", "y_m", "z_m"} & set(table):
+            for along in ("chainage_m", "offset_m", "height_m"):
+                if along in table:
+                    raise r._err(along, "is given with x_m, y_m, z_m; expected a receiver "
+                                 "either along the road (chainage_m, offset_m, height_m) or "
+                                 "by coordinates (x_m, y_m, z_m)")
+            xyz = tuple(r.get(k, float, expect="a network coordinate [m] (x_m, y_m and z_m "
+                              "go together)") for k in ("x_m", "y_m", "z_m"))
+            out.append(Receiver(name=name, facade=facade, xyz_m=xyz))
+        else:
+            out.append(Receiver(
+                name=name,
+                chainage_m=r.get("chainage_m", float, check=lambda v: v >= 0,
+                                 expect="a chainage ≥ 0 m (or x_m, y_m, z_m)"),
+                offset_m=r.get("offset_m", float, check=lambda v: abs(v) >= 1,
+                               expect="a lateral distance of at least 1 m from the reference "
+                                      "line"),
+                height_m=r.get("height_m", float, default=1.5, check=lambda v: 0 < v <= 100,
+                               expect="a height in (0, 100] m"),
+                facade=facade))
+        r.finish()
+    for i, table in enumerate(lines):
+        r = TomlTable(table, f"receiver_lines[{i}]", source, RECEIVER_LINE_KEYS)
+        name = r.get("name", str, check=bool, expect="a non-empty string")
+        chainage = r.get("chainage_m", float, check=lambda v: v >= 0, expect="a chainage ≥ 0 m")
+        offsets = r.get("offsets_m", list, check=lambda v: bool(v) and all(
+            _is_number(o) and abs(o) >= 1 for o in v), expect="a list of lateral distances, "
+            "each at least 1 m from the reference line")
+        height = r.get("height_m", float, default=1.5, check=lambda v: 0 < v <= 100,
+                       expect="a height in (0, 100] m")
+        facade = r.get("facade", bool, default=False)
+        r.finish()
+        out.extend(Receiver(name=f"{name}_{o:+g}m", chainage_m=chainage, offset_m=float(o),
+                            height_m=height, facade=facade, line=name) for o in offsets)
     names = [r.name for r in out]
     duplicate = next((n for n in names if names.count(n) > 1), None)
     if duplicate:
-        raise InputError(f"receivers: the name '{duplicate}' is used twice; expected unique "
-                         "names", source)
+        raise InputError(f"receivers: the name '{duplicate}' is used twice (receiver lines "
+                         "name theirs <line>_<offset>m); expected unique names", source)
     return tuple(out)

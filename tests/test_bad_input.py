@@ -122,6 +122,20 @@ SCENARIO_CASES = {
                                * 2), "receivers: the name 'a' is used twice"),
     "receiver on the road": (GOOD + '[[receivers]]\nname = "a"\nchainage_m = 10\n'
                              'offset_m = 0.2\n', "receivers[0].offset_m: expected a lateral"),
+    "receiver both ways": (GOOD + '[[receivers]]\nname = "a"\nchainage_m = 10\nx_m = 1\n'
+                           'y_m = 2\nz_m = 3\n', "receivers[0].chainage_m: is given with x_m"),
+    "receiver without z": (GOOD + '[[receivers]]\nname = "a"\nx_m = 1\ny_m = 2\n',
+                           "receivers[0].z_m: missing; expected a network coordinate"),
+    "receiver line offsets": (GOOD + '[[receiver_lines]]\nname = "l"\nchainage_m = 10\n'
+                              'offsets_m = [20, 0.5]\n',
+                              "receiver_lines[0].offsets_m: expected a list of lateral"),
+    "receiver line typo": (GOOD + '[[receiver_lines]]\nname = "l"\nchainage_m = 10\n'
+                           'offset_m = [20]\n',
+                           "receiver_lines[0].offset_m: unknown key (did you mean 'offsets_m'?)"),
+    "receiver line name clash": (GOOD + '[[receivers]]\nname = "l_+20m"\nchainage_m = 10\n'
+                                 'offset_m = 20\n[[receiver_lines]]\nname = "l"\n'
+                                 'chainage_m = 10\noffsets_m = [20]\n',
+                                 "receivers: the name 'l_+20m' is used twice"),
     "ground factor": (GOOD + "[propagation]\nground_factor = 1.5\n",
                       "propagation.ground_factor: expected G in [0, 1]"),
     "start time not a clock": (_edit("seed = 1", 'seed = 1\nstart_time = "25:00"'),
@@ -245,3 +259,19 @@ def test_southbound_flow_on_a_one_way_network(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "flows[0].direction: 'south', but the network has no " \
         "opposite carriageway" in err
+
+
+@pytest.mark.parametrize("receiver, message", [
+    ('chainage_m = 5200\noffset_m = 20', "receivers[0].chainage_m: 5200 m is beyond the road; "
+     "expected at most 5000 m"),
+    # the bundled net's road starts at chainage 0 on the flat, at its lowest point
+    ('x_m = 100\ny_m = 30\nz_m = -50', "receivers[0].z_m: -50 m is not above the road surface"),
+])
+def test_receiver_off_the_road(tmp_path, capsys, receiver, message):
+    # placed against the network before SUMO runs: one line, exit status 2, no outputs
+    path = tmp_path / "s.toml"
+    path.write_text(GOOD + f'[[receivers]]\nname = "house"\n{receiver}\n')
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(path) in err and message in err, err
+    assert not (tmp_path / "out" / "sumo" / "fcd.parquet").exists()

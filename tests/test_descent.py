@@ -109,7 +109,11 @@ def test_loud_engine_brakes_and_their_absence(tmp_path, two_trucks):
     # propulsion-only levels
     from hvsumo.emission import propulsion_noise_level
 
-    _, loud = _run(tmp_path, "engine_brake_share = 1", "loud")
+    # houses 20 m beside the 8.6 % descent (south of the northbound centre line, the southbound
+    # side) and beside the climb's 8 % (north side)
+    houses = ('\n[[receivers]]\nname = "descent"\nchainage_m = 3800\noffset_m = -20\n'
+              '[[receivers]]\nname = "climb"\nchainage_m = 2100\noffset_m = 20\n')
+    _, loud = _run(tmp_path, "engine_brake_share = 1" + houses, "loud")
     braking = loud[loud.engine_brake_kw > 0]
     assert braking.engine_brake.all() and len(braking) > 100
     np.testing.assert_allclose(braking.engine_dBA,
@@ -127,6 +131,16 @@ def test_loud_engine_brakes_and_their_absence(tmp_path, two_trucks):
     south = m[m.direction == "south"]
     assert south.engine_brake_energy_share.max() > 0.5
     assert (m[m.direction == "north"].engine_brake_energy_share == 0).all()
+    # at both houses (the southbound truck brakes down both grades) its pass-by peaks with its
+    # loud engine brake on and is engine-dominated; the climber's is engine-dominated (full
+    # throttle) but without an engine brake
+    events = pd.read_csv(tmp_path / "loud" / "receiver_events.csv", comment="#")
+    assert len(events) == 4
+    down, up = events[events.direction == "south"], events[events.direction == "north"]
+    assert down.engine_brake.all() and (down.engine_share > 0.5).all()
+    assert not up.engine_brake.any() and (up.engine_share > 0.5).all()
+    houses = pd.read_csv(tmp_path / "loud" / "receivers.csv", comment="#")
+    assert (houses.engine_brake_passbys == 1).all() and (houses.heavy_passbys == 2).all()
 
 
 def test_bundled_two_way_traffic_runs_clean(tmp_path):

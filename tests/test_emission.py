@@ -124,3 +124,25 @@ def test_levels_are_the_a_weighted_sums_of_the_spectra():
         np.testing.assert_allclose(
             propulsion_noise_level(v, category),
             a_weighted_total(propulsion_noise_spectrum(v, category)), atol=1e-10)
+
+
+def test_octave_sound_power_is_the_octave_sum_of_the_third_octave_bands():
+    # octave_sound_power is vehicle_levels' spectrum summed to octaves (each octave the energy
+    # sum of its three third octaves, octaves.third_octaves_to_octaves), rolling and engine
+    # apart: full throttle, part load, a light vehicle, a loud engine brake, a crawl at 1 m/s
+    from hvsumo.decibel import to_level
+    from hvsumo.emission import octave_sound_power, vehicle_levels
+    from hvsumo.octaves import third_octaves_to_octaves
+
+    v = np.array([5.0, 10.0, 20.0, 25.0, 1.0])
+    heavy = np.array([True, True, False, True, True])
+    axles, load = np.array([9, 6, 4, 3, 9.0]), np.array([1.0, 0.3, 0.0, 0.0, 0.5])
+    brake = np.array([0, 0, 0, 10.0, 0])
+    rolling, engine = octave_sound_power(v, heavy, axles, load, brake)
+    *_, bands = vehicle_levels(v, heavy, axles, load, True, brake)
+    np.testing.assert_allclose(to_level(rolling + engine), third_octaves_to_octaves(bands),
+                               atol=1e-9)
+    # and the engine part alone: at full throttle TNM's 111.64 dB(A) (less the 25–40 Hz bands,
+    # < 0.05 dB: octaves.py)
+    from hvsumo.octaves import octave_a_weighted_total
+    assert octave_a_weighted_total(to_level(engine[0])) == pytest.approx(111.64, abs=0.05)

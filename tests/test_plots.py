@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
+from PIL import Image
 
 from hvsumo import PRESETS, GradeProfile, InputError, crawl_speed, plots, preset, speed_profile
 from hvsumo.decibel import energetic_sum
@@ -334,3 +335,195 @@ def test_no_pyplot_and_works_in_a_fresh_headless_process(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("MPLBACKEND", "DISPLAY")}
     subprocess.run([sys.executable, "-c", code, str(out)], check=True, env=env, timeout=120)
     assert mpimg.imread(out).shape[1] >= 900
+
+
+# ------------------------------------------------------------------------------------ receivers
+
+
+def receiver_levels(hours: float = 1.0, step_s: float = 0.5,
+                    names: tuple[str, ...] = ("R1", "R2")) -> pd.DataFrame:
+    """Step levels at *names*: a 45-50 dB(A) background, a heavy vehicle's 75 dB(A) peak every
+    5 min and the floor (0 dB(A)) for a quiet minute."""
+    t = np.arange(0.0, hours * 3600.0, step_s)
+    since = (t - 60.0) % 300.0
+    heavy_energy = 10 ** ((75 - (np.minimum(since, 300.0 - since) / 8) ** 2) / 10)
+    heavy = np.where(heavy_energy > 1, 10 * np.log10(np.maximum(heavy_energy, 1e-300)), 0.0)
+    total = 10 * np.log10(10 ** ((45 + 5 * np.sin(t / 900)) / 10) + heavy_energy)
+    total[(t >= 200) & (t < 260)] = 0.0
+    frames = [pd.DataFrame({"time_s": t, "receiver": name, "LAeq_dBA": total - k,
+                            "heavy_LAeq_dBA": heavy, "engine_LAeq_dBA": np.maximum(heavy - 3, 0),
+                            "b-double_LAeq_dBA": heavy})
+              for k, name in enumerate(names)]
+    return pd.concat(frames, ignore_index=True)
+
+
+def passby_events() -> pd.DataFrame:
+    """R1: 3 rolling-dominated, 2 engine-dominated, 1 engine-brake (engine share 0.2) events;
+    R2: 2 events (not drawn for R1)."""
+    share = [0.1, 0.3, 0.5, 0.6, 0.9, 0.2, 0.9, 0.1]
+    return pd.DataFrame({
+        "receiver": ["R1"] * 6 + ["R2"] * 2,
+        "vehicle_id": [f"hv{i}" for i in range(8)], "vehicle_type": "b-double",
+        "time_s": [60.0, 360.0, 660.0, 960.0, 1260.0, 1560.0, 60.0, 360.0],
+        "LAmax_dBA": [75.0, 74.5, 75.2, 76.0, 78.0, 80.0, 70.0, 71.0],
+        "SEL_dBA": 85.0, "engine_share": share,
+        "engine_brake": [False, False, False, False, False, True, False, False],
+    })
+
+
+@pytest.fixture
+def figures(monkeypatch) -> list[Figure]:
+    """The figures the plots save (each still written by the real _save)."""
+    saved, save = [], plots._save
+
+    def spy(fig, path, metadata=None):
+        saved.append(fig)
+        return save(fig, path, metadata)
+
+    monkeypatch.setattr(plots, "_save", spy)
+    return saved
+
+
+def passby_markers(fig: Figure) -> dict[str, int]:
+    (ax,) = fig.axes
+    return {c.get_gid().removeprefix("passby_"): len(c.get_offsets()) for c in ax.collections
+            if (c.get_gid() or "").startswith("passby_")}
+
+
+def test_receiver_history(tmp_path, figures):
+    path = tmp_path / "history.png"
+    events = passby_events()
+    levels = receiver_levels(hours=0.5, step_s=1.0)  # 1800 steps: drawn as they are
+    returned = plots.figure_receiver_history(path, levels, events, "R1",
+                                             metadata={"seed": "42", "scenario": "ousley"})
+    assert_png(path, returned)
+    with Image.open(path) as image:
+        assert image.format == "PNG"
+        assert image.text["seed"] == "42" and image.text["scenario"] == "ousley"
+    (fig,) = figures
+    (ax,) = fig.axes
+    # every event of R1 marked once, in its category; none of R2's
+    assert passby_markers(fig) == {"rolling": 3, "engine": 2, "engine_brake": 1}
+    assert sum(passby_markers(fig).values()) == (events["receiver"] == "R1").sum()
+    (brake,) = [c for c in ax.collections if c.get_gid() == "passby_engine_brake"]
+    np.testing.assert_allclose(brake.get_offsets(), [[1560.0 / 60, 80.0]])  # minutes
+    labels = ax.get_legend_handles_labels()[1] + [t.get_text() for t in fig.legends[0].texts]
+    assert any("engine-dominated" in s and s.endswith(": 2") for s in labels)
+    assert any("rolling-dominated" in s and s.endswith(": 3") for s in labels)
+    assert any("engine brake" in s and s.endswith(": 1") for s in labels)
+    # the total, heavy and engine lines; the floor drawn as a gap
+    total = ax.get_lines()[0]
+    assert len(ax.get_lines()) == 3
+    y = np.asarray(total.get_ydata(), float)
+    assert len(y) == 1800 and np.isnan(y).sum() == 60 and np.nanmin(y) > 30
+    assert "[min]" in ax.get_xlabel() and "dB(A)" in ax.get_ylabel()
+    assert plots.PROPAGATION_NOTE in [t.get_text() for t in ax.texts]
+    assert plots.PROPAGATION_NOTE == "ISO 9613-2, flat ground, no barriers"
+
+
+def test_receiver_history_of_a_day_in_hours_decimated(tmp_path, figures):
+    levels = receiver_levels(hours=24.0, names=("R1",))  # 172 800 steps
+    events = passby_events()
+    path = tmp_path / "day.png"
+    assert_png(path, plots.figure_receiver_history(path, levels, events.iloc[:0], "R1",
+                                                   title="A day"))
+    (ax,) = figures[0].axes
+    assert "[h]" in ax.get_xlabel()
+    total = ax.get_lines()[0]
+    assert len(total.get_xdata()) <= 2 * plots._HISTORY_BUCKETS
+    y = np.asarray(total.get_ydata(), float)
+    assert not np.isnan(y[-2:]).any()  # no bucket of padding only
+    assert np.nanmax(total.get_ydata()) == pytest.approx(levels["LAeq_dBA"].max())
+    assert passby_markers(figures[0]) == {"rolling": 0, "engine": 0, "engine_brake": 0}
+
+
+def test_decimate_keeps_each_buckets_extremes_in_order():
+    t = np.arange(10_000.0)
+    y = np.sin(t / 50.0)
+    y[:20] = np.nan  # a whole bucket of gaps stays a gap
+    y[5_003] = 9.0
+    tx, yx = plots._decimate(t, y, buckets=500)
+    assert len(tx) == len(yx) == 1000
+    assert np.all(np.diff(tx) >= 0)
+    assert np.isnan(yx[:2]).all()
+    assert np.nanmax(yx) == 9.0 and tx[np.nanargmax(yx)] == 5_003.0
+    assert np.nanmin(yx) == pytest.approx(np.nanmin(y))
+    t_short, y_short = t[:1000], y[:1000]  # at most twice the buckets: as they are
+    tx_short, yx_short = plots._decimate(t_short, y_short, buckets=500)
+    assert tx_short is t_short and yx_short is y_short
+
+
+def test_receiver_history_names_the_receivers_available(tmp_path):
+    with pytest.raises(InputError, match=r"'R3'.*R1, R2") as err:
+        plots.figure_receiver_history(tmp_path / "x.png", receiver_levels(), passby_events(),
+                                      "R3")
+    assert isinstance(err.value, ValueError)
+    with pytest.raises(InputError, match="engine_share"):
+        plots.figure_receiver_history(tmp_path / "x.png", receiver_levels(),
+                                      passby_events().drop(columns="engine_share"), "R1")
+    with pytest.raises(InputError, match="heavy_LAeq_dBA"):
+        plots.figure_receiver_history(tmp_path / "x.png",
+                                      receiver_levels().drop(columns="heavy_LAeq_dBA"),
+                                      passby_events(), "R1")
+    assert list(tmp_path.iterdir()) == []
+
+
+def receiver_lines(cortn: bool = True) -> pd.DataFrame:
+    """Two receiver lines across the road (both sides), shuffled, and one receiver off a line."""
+    rows = []
+    for line, shift in (("A", 0.0), ("B", -3.0)):
+        for offset in (-100.0, -50.0, -20.0, -10.0, 10.0, 20.0, 50.0, 100.0):
+            d = np.hypot(offset, 5.0) / 10.0
+            rows.append({"name": f"{line}{offset:+g}", "line": line, "offset_m": offset,
+                         "LAeq_dBA": 70 - 13 * np.log10(d) + shift,
+                         "LA10_dBA": 73 - 13 * np.log10(d) + shift,
+                         "LAmax_dBA": 85 - 15 * np.log10(d) + shift,
+                         "cortn_LA10_dBA": 74 - 10 * np.log10(d) + shift})
+    rows.append({"name": "house", "line": np.nan, "offset_m": 30.0, "LAeq_dBA": 60.0,
+                 "LA10_dBA": 62.0, "LAmax_dBA": 75.0, "cortn_LA10_dBA": np.nan})
+    rows.append({"name": "school", "line": "", "offset_m": -40.0, "LAeq_dBA": 58.0,
+                 "LA10_dBA": 61.0, "LAmax_dBA": 74.0, "cortn_LA10_dBA": np.nan})
+    df = pd.DataFrame(rows).sample(frac=1.0, random_state=0).reset_index(drop=True)
+    return df if cortn else df.drop(columns="cortn_LA10_dBA")
+
+
+def test_level_against_distance(tmp_path, figures):
+    path = tmp_path / "distance.png"
+    returned = plots.figure_level_against_distance(path, receiver_lines(),
+                                                   metadata={"seed": "7"})
+    assert_png(path, returned)
+    with Image.open(path) as image:
+        assert image.format == "PNG" and image.text["seed"] == "7"
+    (ax,) = figures[0].axes
+    lines = {ln.get_gid(): ln for ln in ax.get_lines() if ln.get_gid()}
+    assert sorted(lines) == sorted(f"{line}:{m}" for line in "AB"
+                                   for m in ("LAeq_dBA", "LA10_dBA", "LAmax_dBA",
+                                             "cortn_LA10_dBA"))
+    a = lines["A:LAeq_dBA"]
+    np.testing.assert_array_equal(a.get_xdata(), [-100, -50, -20, -10, 10, 20, 50, 100])
+    assert a.get_color() != lines["B:LAeq_dBA"].get_color()  # one colour per line
+    assert a.get_color() == lines["A:LAmax_dBA"].get_color()
+    styles = {lines[f"A:{m}"].get_linestyle() for m in ("LAeq_dBA", "LA10_dBA", "LAmax_dBA")}
+    assert len(styles) == 3 and lines["A:cortn_LA10_dBA"].get_linestyle() == "--"
+    assert "offset" in ax.get_xlabel() and "dB(A)" in ax.get_ylabel()
+    assert plots.PROPAGATION_NOTE in [t.get_text() for t in ax.texts]
+
+
+def test_level_against_distance_without_cortn(tmp_path, figures):
+    path = tmp_path / "distance.png"
+    assert_png(path, plots.figure_level_against_distance(path, receiver_lines(cortn=False),
+                                                         title="Mount Ousley"))
+    (ax,) = figures[0].axes
+    assert not any("cortn" in (ln.get_gid() or "") for ln in ax.get_lines())
+    assert len([ln for ln in ax.get_lines() if ln.get_gid()]) == 6
+
+
+def test_level_against_distance_needs_receiver_lines(tmp_path):
+    off_lines = receiver_lines().assign(line=[np.nan, ""] * 9)
+    with pytest.raises(InputError, match="no receiver lines") as err:
+        plots.figure_level_against_distance(tmp_path / "x.png", off_lines)
+    assert isinstance(err.value, ValueError)
+    with pytest.raises(InputError, match="LA10_dBA"):
+        plots.figure_level_against_distance(tmp_path / "x.png",
+                                            receiver_lines().drop(columns="LA10_dBA"))
+    assert list(tmp_path.iterdir()) == []

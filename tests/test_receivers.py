@@ -49,9 +49,29 @@ def test_tnm_reference_level_of_a_full_throttle_truck(tmp_path):
     # full throttle on 8 % (engine 111.64, rolling 94.6 dB(A)) passing 15.24 m away, G = 0:
     # L_Amax = 111.7 − (20·lg 15.27 + 11) + 3 − air ≈ 79.9 dB(A)
     flows = '[[flows]]\nvehicle = "bdouble"\nnumber = 1\ndepart_speed_kmh = 22.5\n'
-    table, _ = _run(tmp_path, "start_m,end_m,grade_pct\n0,1000,8\n", flows,
-                    _receivers(15.24), duration=300)
+    table, series = _run(tmp_path, "start_m,end_m,grade_pct\n0,1000,8\n", flows,
+                         _receivers(15.24), duration=300)
     assert table.loc["r15.24", "LAmax_dBA"] == pytest.approx(80.0, abs=0.5)
+    # its pass-by is the one event: alone on the road its own LAmax is the receiver's, and its
+    # SEL holds all the run's energy, SEL = LAeq + 10·lg(N·Δt) for N steps of Δt = 0.5 s
+    # (metrics.py); at full throttle the engine carries > 95 % of it (111.6 against 94.6 dB(A)),
+    # and LAmax > 65 dB(A) is one NSW screening event
+    events = pd.read_csv(tmp_path / "out" / "receiver_events.csv", comment="#")
+    assert len(events) == 1 and table.loc["r15.24", "heavy_passbys"] == 1
+    event = events.iloc[0]
+    assert event.LAmax_dBA == pytest.approx(table.loc["r15.24", "LAmax_dBA"], abs=1e-4)
+    assert event.SEL_dBA == pytest.approx(
+        table.loc["r15.24", "LAeq_dBA"] + 10 * np.log10(len(series) * 0.5), abs=1e-4)
+    assert event.engine_share > 0.95 and not event.engine_brake and event.over_65_dBA
+    assert table.loc["r15.24", "engine_energy_share"] == pytest.approx(event.engine_share,
+                                                                       abs=1e-6)
+    assert table.loc["r15.24", "passbys_over_65_dBA"] == 1
+    # the heavy part is all of the level, and its type's part too
+    np.testing.assert_allclose(series.heavy_LAeq_dBA, series.LAeq_dBA, atol=1e-9)
+    np.testing.assert_allclose(series.bdouble_LAeq_dBA, series.LAeq_dBA, atol=1e-9)
+    hours = pd.read_csv(tmp_path / "out" / "receiver_hours.csv", comment="#")
+    assert len(hours) == 1 and hours.clock.iloc[0] == "00:00"
+    assert hours.LAeq_1h_dBA.iloc[0] == pytest.approx(table.loc["r15.24", "LAeq_dBA"], abs=1e-6)
 
 
 def test_flow_distance_and_the_energy_mean(tmp_path):
@@ -70,4 +90,33 @@ def test_flow_distance_and_the_energy_mean(tmp_path):
     r20 = series[series.receiver == "r20"].LAeq_dBA
     assert one.loc["r20", "LAeq_dBA"] == pytest.approx(float(energetic_mean(r20)), abs=1e-6)
     assert (one.heavy_energy_share == 0).all() and (one.LA10_dBA >= one.LA90_dBA).all()
+    assert (one.heavy_passbys == 0).all() and (one.engine_energy_share < 0.5).all()
+    np.testing.assert_allclose(series.car_LAeq_dBA, series.LAeq_dBA, atol=1e-9)
     assert one.LAeq_15h_day_dBA.isna().all()  # a 10-minute run covers no NSW day period
+
+
+def test_receivers_by_coordinates_and_lines(tmp_path):
+    # a receiver given by (x, y, z) is placed back on the road (chainage, signed offset, height
+    # above the road there) where the along-the-road receiver with those values lies; a
+    # receiver line is one receiver per offset, named <line>_<offset>m. The road: a straight
+    # net from a profile, x = chainage, y = 0 on the northbound centre line (network.py), so a
+    # receiver 30 m to the left of travel is at y = +30 m.
+    from hvsumo.layout import NetworkLayout
+    from hvsumo.network import build_network
+    from hvsumo.profile import GradeProfile
+    from hvsumo.receivers import place_receivers
+    from hvsumo.scenario import Receiver
+
+    profile = GradeProfile.from_segments([0, 400], [400, 1000], [0.0, 5.0])
+    layout = NetworkLayout.from_net(build_network(profile, tmp_path, lanes=1))
+    z_road = float(profile.elevation_at(700.0))
+    sites = place_receivers((
+        Receiver("along", chainage_m=700.0, offset_m=30.0, height_m=4.0),
+        Receiver("xyz", xyz_m=(700.0, 30.0, z_road + 4.0)),
+        *(Receiver(f"l_{o:+g}m", chainage_m=200.0, offset_m=o, line="l") for o in (-20, 50)),
+    ), layout).set_index("name")
+    for column in ("x_m", "y_m", "z_m", "chainage_m", "offset_m", "height_m"):
+        assert sites.loc["xyz", column] == pytest.approx(sites.loc["along", column], abs=1e-6)
+    assert sites.loc["along", "y_m"] == pytest.approx(30.0, abs=1e-6)
+    assert sites.loc["l_-20m", "y_m"] == pytest.approx(-20.0, abs=1e-6)
+    assert list(sites.line) == ["", "", "l", "l"]

@@ -1,0 +1,229 @@
+"""A run as GIS layers: a GeoPackage of the receivers and of the point-source map.
+
+:func:`write_geopackage` writes two point layers that QGIS (or any OGR reader) opens directly:
+
+* ``receivers`` — one 3-D point per receiver at (``x_m``, ``y_m``, ``z_m``), with every column of
+  ``receivers.csv`` (its metrics);
+* ``point_sources`` — one 3-D point per row of the point-source map (direction, period,
+  source_m), on its carriageway's centre line at ``source_m``
+  (:meth:`hvsumo.layout.NetworkLayout.centre_at`), with every column of the map (its levels per
+  period).
+
+Coordinates
+-----------
+A SUMO network records its projection in its ``<location>`` element (:func:`network_crs`):
+``projParameter`` is a PROJ string (``!`` when the network has none) and ``netOffset`` the shift
+SUMO added to the projected coordinates, so network = projected + netOffset. Where the network has
+a projection the layers are written in it (projected = network − netOffset); where it has none
+the layers have no CRS and are in network coordinates. The tables' own ``x_m``, ``y_m``, ``z_m``
+columns are kept as they are: network coordinates [m].
+
+The CRS is written as an EPSG code where pyproj identifies one (``CRS.to_epsg()``, which is also
+what pyogrio does when writing), otherwise as WKT. A datum-less PROJ string such as
+``+proj=utm +zone=56 +south +ellps=GRS80 +units=m +no_defs`` identifies as EPSG:7856
+(GDA2020 / MGA zone 56), the GRS80 UTM zone 56 S in the EPSG database that pyproj ranks first.
+"""
+
+from __future__ import annotations
+
+import gzip
+import math
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from hvsumo.errors import InputError, describe
+from hvsumo.files import atomic_path
+
+#: Layer names in the GeoPackage.
+RECEIVERS_LAYER = "receivers"
+POINT_SOURCES_LAYER = "point_sources"
+
+#: Columns a receivers table needs: its position in network coordinates [m].
+RECEIVER_XYZ = ("x_m", "y_m", "z_m")
+
+
+def _open_xml(path: Path):
+    """*path* opened for reading as bytes, gunzipped if it is gzip (by its magic bytes)."""
+    with path.open("rb") as f:
+        gzipped = f.read(2) == b"\x1f\x8b"
+    return gzip.open(path, "rb") if gzipped else path.open("rb")
+
+
+def _location(net_file: Path) -> dict[str, str] | None:
+    """The attributes of the first ``<location>`` element of *net_file*, or None if it has none.
+
+    Parses only up to that element (SUMO writes it first), clearing what it has read.
+    """
+    try:
+        with _open_xml(net_file) as f:
+            root = None
+            for event, elem in ET.iterparse(f, events=("start", "end")):
+                if root is None:
+                    root = elem
+                if elem.tag.rpartition("}")[2] == "location":
+                    return dict(elem.attrib)
+                if event == "end" and root is not None:
+                    root.clear()  # keep memory flat on a big net without a <location>
+    except FileNotFoundError:
+        raise InputError("network file not found; expected a SUMO .net.xml",
+                         str(net_file)) from None
+    except (ET.ParseError, OSError, EOFError) as err:
+        raise InputError(f"not a SUMO .net.xml ({describe(err)})", str(net_file)) from None
+    return None
+
+
+def network_crs(net_file: str | Path) -> tuple[str | None, tuple[float, float]]:
+    """The projection and offset of a SUMO network, from its ``<location>`` element.
+
+    Parameters
+    ----------
+    net_file : str or pathlib.Path
+        A SUMO ``.net.xml`` (or gzipped ``.net.xml.gz``). Only the file's start is read.
+
+    Returns
+    -------
+    crs : str or None
+        The element's ``projParameter`` (a PROJ string such as ``+proj=utm +zone=56 +south
+        +ellps=GRS80 +units=m +no_defs``, or any other input :func:`pyproj.CRS.from_user_input`
+        takes); None when it is ``!``, empty or missing (the network has no projection).
+    net_offset : tuple of float
+        ``netOffset`` (x, y) [m]; (0, 0) when missing. SUMO's network coordinates are the
+        projected coordinates plus this offset, so projected = network − net_offset.
+
+    Raises
+    ------
+    InputError
+        If the file is missing, is not XML, or its ``netOffset`` is not two finite numbers.
+    """
+    net_file = Path(net_file)
+    attrs = _location(net_file) or {}
+    proj = attrs.get("projParameter", "").strip()
+    crs = None if proj in ("", "!") else proj
+    text = attrs.get("netOffset", "0,0")
+    try:
+        offset = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        offset = ()
+    if len(offset) != 2 or not all(math.isfinite(v) for v in offset):
+        raise InputError(f"location netOffset: expected 'x,y' in metres, got {text!r}",
+                         str(net_file))
+    return crs, (offset[0], offset[1])
+
+
+def _pyproj_crs(proj: str, source: str):
+    """*proj* as a :class:`pyproj.CRS`: its EPSG code where pyproj identifies one, else as
+    given."""
+    from pyproj import CRS
+    from pyproj.exceptions import CRSError
+
+    try:
+        crs = CRS.from_user_input(proj)
+    except CRSError as err:
+        raise InputError(f"location projParameter {proj!r} is not a projection pyproj "
+                         f"understands ({describe(err)})", source) from None
+    epsg = crs.to_epsg()
+    return CRS.from_epsg(epsg) if epsg else crs
+
+
+def _require(df, columns, what: str) -> None:
+    """Raise :class:`InputError` unless *df* is a DataFrame with every one of *columns*."""
+    if not isinstance(df, pd.DataFrame):
+        raise InputError(f"{what}: expected a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise InputError(f"{what}: missing column(s) {', '.join(missing)}; "
+                         f"have {', '.join(map(str, df.columns)) or 'none'}")
+
+
+def _point_source_xyz(point_source_map: pd.DataFrame, layout) -> np.ndarray:
+    """(n, 3) network coordinates [m] of the map's rows: the centre line of each row's direction
+    at its source_m (rows without a ``direction`` column are on "north")."""
+    _require(point_source_map, ["source_m"], "point-source map")
+    n = len(point_source_map)
+    xyz = np.full((n, 3), np.nan)
+    if "direction" in point_source_map:
+        direction = point_source_map["direction"].astype(str).to_numpy()
+    else:
+        direction = np.full(n, "north")
+    chainage = point_source_map["source_m"].to_numpy(float)
+    for name in dict.fromkeys(direction):
+        if name not in layout.centre_lines:
+            raise InputError(f"point-source map: direction {name!r} is not on the network; "
+                             f"expected one of {', '.join(layout.centre_lines)}", layout.source)
+        rows = direction == name
+        xyz[rows] = layout.centre_at(name, chainage[rows])
+    return xyz
+
+
+def _layer(frame: pd.DataFrame, xyz: np.ndarray, offset: tuple[float, float], crs):
+    """*frame* (a copy, index reset) as a GeoDataFrame of 3-D points at *xyz* − *offset*."""
+    import geopandas as gpd
+
+    frame = frame.reset_index(drop=True)
+    x = xyz[:, 0] - offset[0]
+    y = xyz[:, 1] - offset[1]
+    return gpd.GeoDataFrame(frame, geometry=gpd.points_from_xy(x, y, xyz[:, 2]), crs=crs)
+
+
+def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
+                     point_source_map: pd.DataFrame, layout, net_file: str | Path) -> Path:
+    """Write a run's receivers and point-source map as layers of a GeoPackage.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``.gpkg`` to write (replaced whole, atomically; its folder is created if missing).
+    receivers : pandas.DataFrame or None
+        ``receivers.csv``'s table (:meth:`hvsumo.receivers.ReceiverLevels.metrics`): needs
+        ``x_m``, ``y_m``, ``z_m`` [m] in network coordinates; every column is kept. None (a run
+        without receivers): no ``receivers`` layer.
+    point_source_map : pandas.DataFrame
+        The point-source map (``point_source_map.csv``, one row per (direction, period,
+        source_m)): needs ``source_m`` [m] and, on a two-way run, ``direction`` ("north" when
+        missing); every column is kept.
+    layout : hvsumo.layout.NetworkLayout
+        The network's layout, which places each source at
+        ``layout.centre_at(direction, source_m)``.
+    net_file : str or pathlib.Path
+        The run's ``.net.xml`` (or ``.net.xml.gz``), whose ``<location>`` gives the CRS and the
+        offset (:func:`network_crs`).
+
+    Returns
+    -------
+    pathlib.Path
+        *path*, holding the layers ``receivers`` (if *receivers* is given) and
+        ``point_sources``: 3-D points (PointZ), in the network's CRS at projected = network −
+        netOffset, or, when the network has no projection, without CRS in network coordinates.
+
+    Raises
+    ------
+    InputError
+        For a missing column, a direction not on *layout*, or a net file whose location cannot
+        be read or whose projection pyproj does not understand.
+    """
+    path = Path(path)
+    proj, offset = network_crs(net_file)
+    if proj is None:
+        crs, offset = None, (0.0, 0.0)
+    else:
+        crs = _pyproj_crs(proj, str(net_file))
+    layers = []
+    if receivers is not None:
+        _require(receivers, RECEIVER_XYZ, "receivers")
+        xyz = receivers[list(RECEIVER_XYZ)].to_numpy(float)
+        layers.append((RECEIVERS_LAYER, _layer(receivers, xyz, offset, crs)))
+    xyz = _point_source_xyz(point_source_map, layout)
+    layers.append((POINT_SOURCES_LAYER, _layer(point_source_map, xyz, offset, crs)))
+    with atomic_path(path) as tmp:
+        tmp.unlink()  # GDAL creates the GeoPackage itself
+        with warnings.catch_warnings():
+            # no CRS is deliberate on a net without projection; pyogrio warns about it
+            warnings.filterwarnings("ignore", message="'crs' was not provided")
+            for k, (name, gdf) in enumerate(layers):
+                gdf.to_file(tmp, layer=name, driver="GPKG", engine="pyogrio",
+                            mode="w" if k == 0 else "a", geometry_type="Point Z")
+    return path
