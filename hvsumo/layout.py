@@ -152,6 +152,9 @@ class NetworkLayout:
     centre_lines : Mapping[str, numpy.ndarray]
         Per direction, the centre line of its carriageway as rows chainage, x, y, z [m],
         increasing in chainage (:meth:`centre_at`).
+    half_widths_m : Mapping[str, float]
+        Per direction, half the width of its carriageway's lanes (on its first edge) [m]: from
+        the centre line to the kerb.
     """
 
     route_edges: tuple[str, ...]
@@ -163,6 +166,7 @@ class NetworkLayout:
     routes: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     direction: Mapping[str, str] = field(default_factory=dict)
     centre_lines: Mapping[str, np.ndarray] = field(default_factory=dict, repr=False)
+    half_widths_m: Mapping[str, float] = field(default_factory=dict)
     _table: dict[str, tuple[float, float]] = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -233,8 +237,11 @@ class NetworkLayout:
         keep = np.concatenate([[True], np.diff(points_all[:, 0]) > 1e-6])
         routes = {name: tuple(e.getID() for e in route)
                   for name, route in zip(DIRECTIONS, chains, strict=False)}
+        widths = {name: sum(lane.getWidth() for lane in route[0].getLanes()) / 2.0
+                  for name, route in zip(DIRECTIONS, chains, strict=False)}
         return cls(routes["north"], start, ratio, lengths[0], points_all[keep], str(net_path),
-                   routes=routes, direction=direction, centre_lines=centre)
+                   routes=routes, direction=direction, centre_lines=centre,
+                   half_widths_m=widths)
 
     def centre_at(self, direction: str, chainage_m: ArrayLike) -> np.ndarray:
         """Points (x, y, z) [m] of *direction*'s carriageway centre line at *chainage_m* [m],
@@ -242,6 +249,15 @@ class NetworkLayout:
         line = self.centre_lines[direction]
         c = np.asarray(chainage_m, float)
         return np.stack([np.interp(c, line[:, 0], line[:, k]) for k in (1, 2, 3)], axis=-1)
+
+    def left_normals(self, chainage_m: ArrayLike) -> np.ndarray:
+        """Unit plan vectors (x, y) to the left of northbound travel at *chainage_m* [m], shape
+        ``chainage.shape + (2,)`` (from the centre line 1 m either side)."""
+        c = np.asarray(chainage_m, float)
+        ahead = self.centre_at("north", np.minimum(c + 1.0, self.length_m)) \
+            - self.centre_at("north", np.maximum(c - 1.0, 0.0))
+        norm = np.hypot(ahead[..., 0], ahead[..., 1])[..., None]
+        return np.stack([-ahead[..., 1], ahead[..., 0]], axis=-1) / norm
 
     def grade_profile(self) -> GradeProfile:
         """The road's own elevation over chainage, from the net's centre-line shapes."""

@@ -67,14 +67,6 @@ RECEIVER_LEVEL_COLUMNS: dict[str, str] = {
     "heavy_LAeq_dBA": "float64", "engine_LAeq_dBA": "float64"}
 
 
-def _left_normals(layout: NetworkLayout, chainage_m: np.ndarray) -> np.ndarray:
-    """Unit plan vectors to the left of the northbound direction of travel, shape (n, 2)."""
-    ahead = layout.centre_at("north", np.minimum(chainage_m + 1.0, layout.length_m)) \
-        - layout.centre_at("north", np.maximum(chainage_m - 1.0, 0.0))
-    tangent = ahead[:, :2] / np.hypot(ahead[:, 0], ahead[:, 1])[:, None]
-    return np.column_stack([-tangent[:, 1], tangent[:, 0]])
-
-
 def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
                     source: str | None = None) -> pd.DataFrame:
     """Where the receivers are: both along the road and in network coordinates.
@@ -113,7 +105,7 @@ def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
         for i in np.flatnonzero(by_xyz):
             x, y, z = receivers[i].xyz_m
             k = int(np.argmin(np.hypot(line[:, 0] - x, line[:, 1] - y)))
-            left = _left_normals(layout, samples[k:k + 1])[0]
+            left = layout.left_normals(samples[k])
             chainage[i] = samples[k]
             offset[i] = float(np.dot([x - line[k, 0], y - line[k, 1]], left))
             height[i] = z - line[k, 2]
@@ -126,7 +118,7 @@ def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
     if along.any():
         point = layout.centre_at("north", chainage[along])
         xyz[along] = np.column_stack([
-            point[:, :2] + offset[along][:, None] * _left_normals(layout, chainage[along]),
+            point[:, :2] + offset[along][:, None] * layout.left_normals(chainage[along]),
             point[:, 2] + height[along]])
     return pd.DataFrame({
         "name": [r.name for r in receivers], "x_m": xyz[:, 0], "y_m": xyz[:, 1],

@@ -23,6 +23,7 @@ import pyarrow.parquet as pq
 
 from hvsumo import __version__
 from hvsumo.control import CONTROL_LOG_COLUMNS, TruckController
+from hvsumo.cortn_estimate import cortn_at_receivers
 from hvsumo.errors import InputError
 from hvsumo.fcd import fcd_options, read_fcd
 from hvsumo.files import check_writable, write_json, write_table
@@ -219,16 +220,29 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
     }
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
+    receivers = events = None
     if passes.receivers is not None:
-        write_table(out / "receivers.csv", passes.receivers.metrics(), metadata)
+        receivers = passes.receivers.metrics().merge(cortn_at_receivers(
+            scenario, layout, scenario_profile(scenario, layout), passes.receivers.sites),
+            on="name")
+        events = passes.receivers.events()
+        write_table(out / "receivers.csv", receivers, metadata)
         write_table(out / "receiver_hours.csv", passes.receivers.hours(), metadata)
-        write_table(out / "receiver_events.csv", passes.receivers.events(), metadata)
+        write_table(out / "receiver_events.csv", events, metadata)
         summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
+    if spec.geopackage or (spec.geopackage is None and receivers is not None):
+        from hvsumo.gis import write_geopackage  # geopandas: only for the runs that write it
+
+        write_geopackage(out / "run.gpkg", receivers, map_df, layout, net)
+        summary["outputs"]["geopackage"] = "run.gpkg"
     if spec.figures and not partial:
         summary["figures"] = write_run_figures(out, scenario, layout, reference_trucks, map_df,
                                                metadata, passes.descent_reference)
+        if receivers is not None:
+            summary["figures"] += write_receiver_figures(out, scenario, receivers, events,
+                                                         metadata)
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
 
@@ -313,6 +327,35 @@ def _step_sumo(scenario: Scenario, net: Path, route_edges: tuple[str, ...], rout
         with contextlib.suppress(Exception):
             sim.close()
     return _Stepped(steps, collisions, teleports, partial, control_s, left)
+
+
+#: Time-history figures drawn at most (one per receiver off the receiver lines; with none, the
+#: loudest receiver's).
+MAX_HISTORY_FIGURES = 8
+
+
+def write_receiver_figures(out: Path, scenario: Scenario, receivers: pd.DataFrame,
+                           events: pd.DataFrame, metadata: dict[str, str]) -> list:
+    """The receivers' time histories (:data:`MAX_HISTORY_FIGURES`) and, with receiver lines,
+    their level against distance, CoRTN's L10 beside it."""
+    from hvsumo import plots
+
+    written = []
+    alone = receivers[receivers.line == ""]
+    chosen = (alone if len(alone) else receivers.nlargest(1, "LAeq_dBA")).name.tolist()
+    levels = pd.read_parquet(out / "receiver_levels.parquet",
+                             filters=[("receiver", "in", chosen[:MAX_HISTORY_FIGURES])])
+    for name in chosen[:MAX_HISTORY_FIGURES]:
+        written.append(plots.figure_receiver_history(
+            out / f"receiver_{name}.png", levels, events, name,
+            title=f"{scenario.name}: {name}", metadata=metadata))
+    if (receivers.line != "").any():
+        cortn = "cortn_LA10_18h_dBA" if receivers.cortn_LA10_18h_dBA.notna().all() \
+            else "cortn_LA10_1h_dBA"
+        written.append(plots.figure_level_against_distance(
+            out / "receiver_lines.png", receivers.assign(cortn_LA10_dBA=receivers[cortn]),
+            title=scenario.name, metadata=metadata))
+    return [p.name for p in written]
 
 
 def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,

@@ -56,7 +56,7 @@ EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction"
 RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", "y_m", "z_m"}
 RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
 PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct"}
-OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands",
+OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands", "geopackage",
                "figures"}
 
 
@@ -103,6 +103,8 @@ class OutputSpec:
     period_s: float = 3600.0
     bands: bool = False
     figures: bool = True
+    #: write ``run.gpkg`` (receivers and point sources as GIS layers); None: with receivers
+    geopackage: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -367,6 +369,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                          expect="a period > 0 s"),
         bands=out.get("bands", bool, default=False),
         figures=out.get("figures", bool, default=True),
+        geopackage=out.get("geopackage", bool, default=None),
     )
     out.finish()
     em = TomlTable(data.get("emission", {}), "emission", source, EMISSION_KEYS)
