@@ -256,14 +256,51 @@ def models_by_grade(table: pd.DataFrame, profile: GradeProfile) -> list[dict]:
     return out
 
 
+#: Receiver metrics compared, plugin against the speed-limit model (receivers.csv columns).
+RECEIVER_METRICS = ("LAeq_dBA", "LA10_dBA", "LAmax_dBA", "passbys_over_65_dBA",
+                    "passbys_over_LAeq_1h_by_15_dB", "engine_energy_share")
+
+
+def receiver_comparison(plugin: pd.DataFrame, speed_limit: pd.DataFrame) -> pd.DataFrame:
+    """The levels at each receiver under the three methods: hvsumo's plugin trucks, the
+    speed-limit model (SUMO-driven trucks) and CoRTN's estimate from the flows.
+
+    Parameters
+    ----------
+    plugin, speed_limit : pandas.DataFrame
+        ``receivers.csv`` of the two runs (same receivers).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Per receiver: its place (name, line, chainage_m, offset_m, height_m), each of
+        :data:`RECEIVER_METRICS` as ``<metric>_plugin`` and ``<metric>_speed_limit``, CoRTN's
+        ``cortn_LA10_1h_dBA`` and ``cortn_LAeq_1h_dBA`` (the same in both runs) and the
+        differences ``LAeq_plugin_minus_speed_limit_dB`` and ``LAeq_plugin_minus_cortn_dB``
+        [dB].
+    """
+    place = ["name", "line", "chainage_m", "offset_m", "height_m"]
+    table = plugin[place].copy()
+    for metric in RECEIVER_METRICS:
+        table[f"{metric}_plugin"] = plugin[metric].to_numpy()
+        table[f"{metric}_speed_limit"] = speed_limit.set_index("name").loc[
+            plugin.name, metric].to_numpy()
+    for cortn in ("cortn_LA10_1h_dBA", "cortn_LAeq_1h_dBA"):
+        table[cortn] = plugin[cortn].to_numpy()
+    table["LAeq_plugin_minus_speed_limit_dB"] = table.LAeq_dBA_plugin - table.LAeq_dBA_speed_limit
+    table["LAeq_plugin_minus_cortn_dB"] = table.LAeq_dBA_plugin - table.cortn_LAeq_1h_dBA
+    return table
+
+
 def compare_scenario(scenario: Scenario, out_dir: str | Path,
                      progress: bool | None = None) -> Comparison:
     """Run *scenario* with plugin and with SUMO-driven trucks; write the comparison into *out_dir*.
 
     Each run goes into ``out_dir/plugin`` and ``out_dir/sumo`` with its map aggregated over the
-    whole run; ``comparison.csv``, ``comparison.json`` and ``comparison.png`` go into *out_dir*.
+    whole run; ``comparison.csv``, ``comparison.json`` and ``comparison.png`` go into *out_dir*,
+    with receivers also ``receivers_comparison.csv`` and ``.png`` (:func:`receiver_comparison`).
     """
-    from hvsumo.plots import figure_comparison, figure_models
+    from hvsumo.plots import figure_comparison, figure_models, figure_receiver_comparison
 
     out = Path(out_dir)
     whole = replace(scenario, output=replace(scenario.output,
@@ -291,4 +328,14 @@ def compare_scenario(scenario: Scenario, out_dir: str | Path,
     figure_models(out / "models.png", models, profile,
                   title=f"{scenario.name}: heavy vehicles under each emission model",
                   metadata=metadata)
+    if scenario.receivers:
+        receivers = receiver_comparison(*(pd.read_csv(out / mode / "receivers.csv", comment="#",
+                                                      keep_default_na=False, na_values=[""])
+                                          for mode in MODES))
+        write_table(out / "receivers_comparison.csv", receivers, metadata)
+        headline["receivers"] = receivers.to_dict(orient="records")
+        write_json(out / "comparison.json", headline)
+        figure_receiver_comparison(out / "receivers_comparison.png", receivers,
+                                   title=f"{scenario.name}: at the receivers",
+                                   metadata=metadata)
     return Comparison(table, headline)

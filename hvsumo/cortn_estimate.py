@@ -6,8 +6,8 @@ carriageways driven (CoRTN treats separated carriageways as separate sources). h
 to it, per receiver and carriageway:
 
 * flow q and heavy percentage p from the scenario's ``[[flows]]`` (every ``[trucks]`` type is
-  heavy): their mean over the run's clock hours for L10(1h), their 06:00–24:00 total for
-  L10(18h) (only where the run covers those 18 hours);
+  heavy): the vehicles departing in the run over its duration in hours for L10(1h), their
+  06:00–24:00 total for L10(18h) (only where the run covers those 18 hours);
 * mean speed V = the posted speed limit (``speed_limit_kmh``), reduced on an upgrade by CoRTN's
   Chart 5 as the method prescribes;
 * gradient G: the road's grade at the receiver's chainage in the carriageway's direction of
@@ -82,7 +82,6 @@ def cortn_at_receivers(scenario: Scenario, layout: NetworkLayout, profile: Grade
     offset = sites.offset_m.to_numpy(float)
     ground = scenario.propagation.ground
     absorbing = ground[1] if isinstance(ground, tuple) else ground
-    hours = demand.hour.unique()
     covered = (scenario.start_clock_s // HOUR_S + np.arange(
         int(scenario.duration_s // HOUR_S)))
     day_hours = [h for h in covered if CORTN_18H[0] <= h % 24 < CORTN_18H[1]]
@@ -98,7 +97,7 @@ def cortn_at_receivers(scenario: Scenario, layout: NetworkLayout, profile: Grade
         grade = 100.0 * profile.grade_at(chainage) * (1.0 if direction == "north" else -1.0)
 
         height = sites.height_m.to_numpy(float)
-        n = max(len(hours), 1)
+        n = scenario.duration_s / HOUR_S  # the run's mean hourly flow
         mean_q, mean_heavy = mine.vehicles.sum() / n, mine.heavy.sum() / n
         if mean_q > 0:
             l10_1h += to_energy(cortn_l10(mean_q, scenario.speed_limit_kmh,

@@ -1088,3 +1088,59 @@ def figure_level_against_distance(path: str | Path, receivers: pd.DataFrame,
                fontsize="small", frameon=False)
     _footnote(ax)
     return _save(fig, path, metadata)
+
+
+def figure_receiver_comparison(path: str | Path, df: pd.DataFrame, title: str | None = None,
+                               *, metadata: Mapping[str, str] | None = None) -> Path:
+    """The three methods at each receiver: plugin trucks, the speed-limit model and CoRTN.
+
+    Top panel: per receiver, L_Aeq of both runs and CoRTN's L_Aeq (L10 − 3 dB) as bars, the
+    runs' L_Amax as markers. Bottom panel: the heavy pass-bys above 65 dB(A) of each run.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        PNG to write.
+    df : pandas.DataFrame
+        :func:`hvsumo.compare.receiver_comparison`: ``name``, ``LAeq_dBA_plugin``,
+        ``LAeq_dBA_speed_limit``, ``cortn_LAeq_1h_dBA``, ``LAmax_dBA_plugin``,
+        ``LAmax_dBA_speed_limit`` [dB(A)], ``passbys_over_65_dBA_plugin`` and
+        ``passbys_over_65_dBA_speed_limit`` [-].
+    title : str, optional
+        First title line.
+
+    Returns
+    -------
+    pathlib.Path
+        *path*.
+    """
+    columns = ("name", "LAeq_dBA_plugin", "LAeq_dBA_speed_limit", "cortn_LAeq_1h_dBA",
+               "LAmax_dBA_plugin", "LAmax_dBA_speed_limit", "passbys_over_65_dBA_plugin",
+               "passbys_over_65_dBA_speed_limit")
+    _require(df, columns, "figure_receiver_comparison")
+    x = np.arange(len(df))
+    fig, (ax, ax_events) = _figure(2, 1, size=(max(8.0, 0.45 * len(df) + 2), 7.0),
+                                   height_ratios=(2.2, 1))
+    width = 0.27
+    methods = (("plugin", "LAeq_dBA_plugin", COLORS["total"], "plugin trucks"),
+               ("speed limit", "LAeq_dBA_speed_limit", "0.6", "speed-limit model"),
+               ("CoRTN", "cortn_LAeq_1h_dBA", COLORS["rolling"], "CoRTN, L10 − 3 dB"))
+    for k, (_, column, color, label) in enumerate(methods):
+        ax.bar(x + (k - 1) * width, df[column], width, color=color, label=f"$L_{{Aeq}}$, {label}")
+    ax.plot(x - width, df["LAmax_dBA_plugin"], "v", color=COLORS["engine"],
+            label="$L_{Amax}$, plugin trucks")
+    ax.plot(x, df["LAmax_dBA_speed_limit"], "v", color="0.35",
+            label="$L_{Amax}$, speed-limit model")
+    low = float(np.nanmin(df[[c for _, c, _, _ in methods]].to_numpy(float))) - 10.0
+    ax.set_ylim(bottom=max(low, 0.0))
+    _style(ax, ylabel="Sound pressure level [dB(A)]", title=title, legend_loc="outside")
+    for k, (mode, label) in enumerate((("plugin", "plugin trucks"),
+                                       ("speed_limit", "speed-limit model"))):
+        ax_events.bar(x + (k - 0.5) * width, df[f"passbys_over_65_dBA_{mode}"], width,
+                      color=COLORS["total"] if mode == "plugin" else "0.6", label=label)
+    _style(ax_events, xlabel="Receiver", ylabel="Heavy pass-bys\n$L_{Amax}$ > 65 dB(A)",
+           legend_loc="outside")
+    ax_events.set_xticks(x, df["name"], rotation=60, ha="right", fontsize=8)
+    ax.set_xticks(x, [""] * len(x))
+    _footnote(ax_events)
+    return _save(fig, path, metadata)

@@ -77,3 +77,51 @@ def test_headline_of_a_synthetic_table():
     assert h["engine_dominated_missed_stretches_m"] == [[10.0, 30.0]]
     assert h["rolling_overestimate_max_dB"] == 21.0 and h["rolling_overestimate_max_at_m"] == 25
     assert h["rolling_overestimate_mean_dB"] == pytest.approx((6 + 16 + 21) / 3, abs=0.01)
+
+
+def test_compare_at_receivers(tmp_path, capsys):
+    # issue 11.7: plugin trucks, the speed-limit model and CoRTN at houses beside the 8 % grade.
+    # The paper: on the grade a full-throttle B-double is engine-dominated (111.6 dB(A) engine
+    # against 94.6 dB(A) rolling at its 22.5 km/h crawl) while at the speed limit it never is
+    # (rolling 116.4 dB(A) at 100 km/h): the speed-limit model hears louder pass-bys (LAmax)
+    # made of tyre noise; in energy the slow truck's > 3 times longer stay makes up for it
+    # (issue 10.6: +0.5 dB emitted per metre on 8 %), so the LAeq stay within 3 dB
+    from hvsumo.scenario import SCENARIO_DIR
+
+    net = (SCENARIO_DIR.parent / "networks" / "mount_ousley" / "mount_ousley.net.xml").as_posix()
+    path = tmp_path / "s.toml"
+    path.write_text(f"""
+[scenario]
+network = "{net}"
+duration_s = 1500
+seed = 3
+[trucks.bdouble]
+preset = "b-double-9"
+[[flows]]
+vehicle = "bdouble"
+number = 4
+end_s = 240
+depart_speed_kmh = 100
+[propagation]
+ground_factor = 0.0
+[[receiver_lines]]
+name = "grade8"
+chainage_m = 2100
+offsets_m = [20, 50]
+""")
+    assert main(["compare", str(path), "--out", str(tmp_path / "c"), "--no-progress"]) == 0
+    import pandas as pd
+    table = pd.read_csv(tmp_path / "c" / "receivers_comparison.csv", comment="#")
+    assert list(table.name) == ["grade8_+20m", "grade8_+50m"]
+    assert (table.LAmax_dBA_plugin < table.LAmax_dBA_speed_limit - 2).all()
+    assert (table.engine_energy_share_plugin > 0.5).all()
+    assert (table.engine_energy_share_speed_limit < 0.5).all()
+    assert (table.LAeq_plugin_minus_speed_limit_dB.abs() < 3).all()
+    # CoRTN from the flow: 4 vehicles in the 25-minute run → 9.6 veh/h, all heavy; nearer is
+    # louder, and the estimate is there for every receiver
+    assert table.cortn_LA10_1h_dBA.notna().all()
+    assert table.cortn_LA10_1h_dBA.iloc[0] > table.cortn_LA10_1h_dBA.iloc[1]
+    np.testing.assert_allclose(table.cortn_LAeq_1h_dBA, table.cortn_LA10_1h_dBA - 3.0)
+    h = json.loads((tmp_path / "c" / "comparison.json").read_text())
+    assert [r["name"] for r in h["receivers"]] == list(table.name)
+    assert (tmp_path / "c" / "receivers_comparison.png").stat().st_size > 0

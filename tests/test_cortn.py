@@ -143,3 +143,49 @@ def test_vectorised_broadcast():
                     20.0)
     assert out.shape == (2, 3)
     assert np.all(np.diff(out, axis=1) > 0)
+
+
+def test_cortn_at_receivers_from_the_scenario(tmp_path):
+    # the wiring of CoRTN to a scenario (hvsumo.cortn_estimate): 900 cars/h and 100 trucks/h
+    # for half an hour → q = 1000 veh/h, p = 10 %; V = the 100 km/h limit; a receiver 20 m left
+    # of a 2-lane carriageway's centre line is 20 − 3.2 = 16.8 m from its kerb; on a 5 %
+    # upgrade G = 5, on the opposite (downhill) carriageway no gradient term; 1 m before a
+    # façade +2.5 dB; L10(18h) only where the run covers 06:00–24:00
+    from hvsumo.cortn_estimate import cortn_at_receivers, hourly_demand
+    from hvsumo.layout import NetworkLayout
+    from hvsumo.network import build_network
+    from hvsumo.profile import GradeProfile
+    from hvsumo.receivers import place_receivers
+    from hvsumo.scenario import load_scenario
+
+    profile = GradeProfile.from_segments([0], [1000], [5.0])
+    (tmp_path / "road.csv").write_text("start_m,end_m,grade_pct\n0,1000,5\n")
+    (tmp_path / "s.toml").write_text("""
+[scenario]
+profile = "road.csv"
+duration_s = 1800
+[trucks.bdouble]
+preset = "b-double-9"
+[cars.car]
+[[flows]]
+vehicle = "car"
+vehs_per_hour = 900
+[[flows]]
+vehicle = "bdouble"
+number = 50
+[[receivers]]
+name = "house"
+chainage_m = 500
+offset_m = 20
+facade = true
+""")
+    scenario = load_scenario(tmp_path / "s.toml")
+    demand = hourly_demand(scenario)
+    assert demand.vehicles.sum() == pytest.approx(500) and demand.heavy.sum() == 50
+    layout = NetworkLayout.from_net(build_network(profile, tmp_path / "net", lanes=2))
+    sites = place_receivers(scenario.receivers, layout)
+    estimate = cortn_at_receivers(scenario, layout, profile, sites).iloc[0]
+    expected = cortn_l10(1000.0, 100.0, 10.0, 5.0, 16.8, 1.5) + 2.5
+    assert estimate.cortn_LA10_1h_dBA == pytest.approx(float(expected), abs=1e-9)
+    assert estimate.cortn_LAeq_1h_dBA == pytest.approx(float(expected) - 3.0, abs=1e-9)
+    assert np.isnan(estimate.cortn_LA10_18h_dBA)
