@@ -222,3 +222,23 @@ def test_full_throttle_rows_are_the_physics(mixed):
                                      100 / 3.6)
     assert len(rows) > 100_000
     np.testing.assert_allclose(after.speed_kmh.to_numpy() / 3.6, expected, atol=1e-6)
+
+
+def test_bundled_receivers_hear_engines_on_the_grade_and_tyres_on_the_flat(mixed):
+    # issue 11.10: the bundled houses, 20-200 m both sides of the 8 % grade and of the flat
+    # before the climb. The paper: on the grade the trucks' full-throttle engines dominate
+    # their noise, on the flat at 100 km/h their tyres do; so the engines' share of the energy
+    # heard is above one half beside the grade and below it beside the flat. Farther along a
+    # line (same side, same G) is never louder; CoRTN's estimate stands beside every receiver.
+    _, result = mixed
+    houses = pd.read_csv(result.out_dir / "receivers.csv", comment="#")
+    assert len(houses) == 16 and set(houses.line) == {"grade8", "flat"}
+    near = houses[houses.offset_m.abs() == 20].set_index("line")
+    assert (near.loc["grade8", "engine_energy_share"] > 0.5).all()
+    assert (near.loc["flat", "engine_energy_share"] < 0.5).all()
+    for (_, side), line in houses.groupby(["line", np.sign(houses.offset_m)]):
+        levels = line.assign(d=line.offset_m.abs()).sort_values("d").LAeq_dBA.to_numpy()
+        assert (np.diff(levels) < 0).all()
+    assert houses.cortn_LA10_1h_dBA.notna().all()
+    for name in ("run.gpkg", "receiver_lines.png", "receiver_events.csv", "receiver_hours.csv"):
+        assert (result.out_dir / name).stat().st_size > 0
