@@ -42,3 +42,18 @@ def describe(err: BaseException) -> str:
     """An exception on one line: ``Type: first line of its message`` (or just ``Type``)."""
     text = str(err).strip().splitlines()
     return f"{type(err).__name__}: {text[0]}" if text else type(err).__name__
+
+
+def require_columns(df, columns: Iterable[str], what: str, *, allow_empty: bool = True) -> None:
+    """Raise :class:`InputError` unless *df* is a DataFrame with every one of *columns* (and,
+    unless *allow_empty*, a row); the message starts with *what* and lists the columns it has."""
+    import pandas as pd
+
+    if not isinstance(df, pd.DataFrame):
+        raise InputError(f"{what}: expected a pandas DataFrame, got {type(df).__name__}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise InputError(f"{what}: missing column(s) {', '.join(missing)}; "
+                         f"have {', '.join(map(str, df.columns)) or 'none'}")
+    if df.empty and not allow_empty:
+        raise InputError(f"{what}: the table has no rows")

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hvsumo.errors import InputError, describe
+from hvsumo.errors import InputError, describe, require_columns
 from hvsumo.files import atomic_path
 
 #: Layer names in the GeoPackage.
@@ -129,20 +129,10 @@ def _pyproj_crs(proj: str, source: str):
     return CRS.from_epsg(epsg) if epsg else crs
 
 
-def _require(df, columns, what: str) -> None:
-    """Raise :class:`InputError` unless *df* is a DataFrame with every one of *columns*."""
-    if not isinstance(df, pd.DataFrame):
-        raise InputError(f"{what}: expected a pandas DataFrame, got {type(df).__name__}")
-    missing = [c for c in columns if c not in df.columns]
-    if missing:
-        raise InputError(f"{what}: missing column(s) {', '.join(missing)}; "
-                         f"have {', '.join(map(str, df.columns)) or 'none'}")
-
-
 def _point_source_xyz(point_source_map: pd.DataFrame, layout) -> np.ndarray:
     """(n, 3) network coordinates [m] of the map's rows: the centre line of each row's direction
     at its source_m (rows without a ``direction`` column are on "north")."""
-    _require(point_source_map, ["source_m"], "point-source map")
+    require_columns(point_source_map, ["source_m"], "point-source map")
     n = len(point_source_map)
     xyz = np.full((n, 3), np.nan)
     if "direction" in point_source_map:
@@ -213,7 +203,7 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
         crs = _pyproj_crs(proj, str(net_file))
     layers = []
     if receivers is not None:
-        _require(receivers, RECEIVER_XYZ, "receivers")
+        require_columns(receivers, RECEIVER_XYZ, "receivers")
         xyz = receivers[list(RECEIVER_XYZ)].to_numpy(float)
         layers.append((RECEIVERS_LAYER, _layer(receivers, xyz, offset, crs)))
     xyz = _point_source_xyz(point_source_map, layout)

@@ -41,7 +41,7 @@ from matplotlib.ticker import PercentFormatter
 
 from hvsumo.decibel import energetic_sum, to_energy, to_level
 from hvsumo.emission import engine_noise_level, rolling_noise_level
-from hvsumo.errors import InputError, near_match
+from hvsumo.errors import InputError, near_match, require_columns
 from hvsumo.files import atomic_path
 from hvsumo.profile import GradeProfile
 
@@ -123,16 +123,8 @@ def _save(fig: Figure, path: str | Path, metadata: Mapping[str, str] | None = No
 
 def _require(df: pd.DataFrame, columns: Iterable[str], figure: str, *,
              allow_empty: bool = False) -> None:
-    """Raise :class:`InputError` if *df* lacks any of *columns* or (unless *allow_empty*) is
-    empty."""
-    if not isinstance(df, pd.DataFrame):
-        raise InputError(f"{figure}: expected a pandas DataFrame, got {type(df).__name__}")
-    missing = [c for c in columns if c not in df.columns]
-    if missing:
-        raise InputError(f"{figure}: missing column(s) {', '.join(missing)}; "
-                         f"have {', '.join(map(str, df.columns)) or 'none'}")
-    if df.empty and not allow_empty:
-        raise InputError(f"{figure}: the table has no rows")
+    """:func:`~hvsumo.errors.require_columns`, a figure's tables non-empty by default."""
+    require_columns(df, columns, figure, allow_empty=allow_empty)
 
 
 def _distance_column(df: pd.DataFrame, figure: str) -> str:

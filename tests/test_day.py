@@ -22,6 +22,10 @@ start_time = "22:00"
 vehicle = "car"
 vehs_per_hour = [120, 0, 60]
 depart_speed_kmh = 100
+[[receivers]]
+name = "house"
+chainage_m = 250
+offset_m = 30
 """
 
 
@@ -55,3 +59,15 @@ def test_hourly_rates_depart_hour_by_hour(tmp_path):
     counts = np.bincount((first // 3600).astype(int), minlength=3)
     assert counts.tolist() == [120, 0, 60]
     assert result.summary["start_time"] == "22:00"
+    # a receiver beside the road, hour by hour on the clock (receiver_hours.csv): 22:00, 23:00,
+    # 00:00; the hours' LAeq(1h) average in energy to the run's LAeq (equal hours), the empty
+    # hour is the quietest; a run of 22:00-01:00 covers no whole NSW night or day period
+    houses = pd.read_csv(tmp_path / "out" / "receivers.csv", comment="#")
+    hours = pd.read_csv(tmp_path / "out" / "receiver_hours.csv", comment="#")
+    assert hours.clock.tolist() == ["22:00", "23:00", "00:00"]
+    assert hours.steps.tolist() == [3600, 3600, 3600]
+    mean = 10 * np.log10(np.mean(10 ** (hours.LAeq_1h_dBA / 10)))
+    assert mean == pytest.approx(houses.LAeq_dBA.iloc[0], abs=1e-6)
+    assert hours.LAeq_1h_dBA.idxmin() == 1
+    assert houses.max_LAeq_1h_dBA.iloc[0] == pytest.approx(hours.LAeq_1h_dBA.max(), abs=1e-9)
+    assert np.isnan(houses.LAeq_9h_night_dBA.iloc[0]) and np.isnan(houses.LAeq_15h_day_dBA.iloc[0])

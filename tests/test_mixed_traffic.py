@@ -236,7 +236,7 @@ def test_bundled_receivers_hear_engines_on_the_grade_and_tyres_on_the_flat(mixed
     near = houses[houses.offset_m.abs() == 20].set_index("line")
     assert (near.loc["grade8", "engine_energy_share"] > 0.5).all()
     assert (near.loc["flat", "engine_energy_share"] < 0.5).all()
-    for (_, side), line in houses.groupby(["line", np.sign(houses.offset_m)]):
+    for _, line in houses.groupby(["line", np.sign(houses.offset_m)]):
         levels = line.assign(d=line.offset_m.abs()).sort_values("d").LAeq_dBA.to_numpy()
         assert (np.diff(levels) < 0).all()
     assert houses.cortn_LA10_1h_dBA.notna().all()
