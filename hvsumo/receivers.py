@@ -17,8 +17,8 @@ modelled: a step without vehicles is floored at 0 dB(A).
 
 What is kept, per receiver:
 
-* the step levels' energy (float32, 4 bytes a step: a day of 0.5 s steps is 0.7 MB), for LA10,
-  LA90 and LAmax, whose time base is the step;
+* the step levels' energy (8 bytes a step: a day of 0.5 s steps is 1.4 MB), for LA10, LA90 and
+  LAmax, whose time base is the step;
 * per clock hour, the energy of each vehicle type and of the engines (LAeq per hour and the
   shares);
 * per heavy vehicle, its own pass-by: the energy it brings (SEL), its engines' part, its
@@ -40,6 +40,7 @@ from hvsumo.layout import NetworkLayout
 from hvsumo.metrics import (
     HOUR_S,
     NSW_NIGHT,
+    hourly_laeq,
     nsw_max_noise_events,
     percentile_level,
     period_mask,
@@ -170,9 +171,9 @@ class ReceiverPass:
         self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
                               **{f"{t}_LAeq_dBA": "float64" for t in self.types}}
         self._times: list[np.ndarray] = []
-        self._energy: list[np.ndarray] = []            # (n_rec, steps) float32 per chunk
+        self._energy: list[np.ndarray] = []            # (n_rec, steps) per chunk
+        self._levels: tuple[np.ndarray, np.ndarray] | None = None  # the series, once read
         self._hours: dict[int, np.ndarray] = {}         # hour → (n_rec, types + engine)
-        self._hour_steps: dict[int, int] = {}
         self._ids: dict[str, int] = {}                  # heavy vehicle → row of the events
         self._event_type: list[int] = []
         self._event_south: list[bool] = []
@@ -242,14 +243,13 @@ class ReceiverPass:
         engine = engine.T
         energy = by_type.sum(axis=2)
         self._times.append(steps)
-        self._energy.append(energy.astype(np.float32))
+        self._energy.append(energy)
         hour = np.floor((self.start_clock_s + steps) / HOUR_S).astype(np.int64)
         for h in np.unique(hour):
             in_hour = hour == h
             sums = np.concatenate([by_type[:, in_hour].sum(axis=1),
                                    engine[:, in_hour].sum(axis=1)[:, None]], axis=1)
             self._hours[int(h)] = self._hours.get(int(h), 0.0) + sums
-            self._hour_steps[int(h)] = self._hour_steps.get(int(h), 0) + int(in_hour.sum())
         heavy_rows = np.flatnonzero(self._heavy_type[kinds])
         if len(heavy_rows):
             self._add_events(heavy_rows, time_s[rows], np.asarray(vehicle_id)[rows], kinds,
@@ -309,8 +309,11 @@ class ReceiverPass:
         """(step times [s], step levels [dB(A)] per receiver (n_rec, steps))."""
         if not self._times:
             return np.zeros(0), np.zeros((len(self.receivers), 0))
-        return (np.concatenate(self._times),
-                self._level(np.concatenate(self._energy, axis=1).astype(float)))
+        if self._levels is None or len(self._levels[0]) != sum(map(len, self._times)):
+            self._times = [np.concatenate(self._times)]        # one piece from here on
+            self._energy = [np.concatenate(self._energy, axis=1)]
+            self._levels = (self._times[0], self._level(self._energy[0]))
+        return self._levels
 
     def hours(self) -> pd.DataFrame:
         """Per receiver and clock hour of the run: LAeq(1h), LA10(1h), LAmax(1h) [dB(A)], the
@@ -388,11 +391,10 @@ class ReceiverPass:
         return frame.sort_values(["receiver", "time_s"], kind="stable").reset_index(drop=True)
 
     def _hourly(self, k: int) -> tuple[np.ndarray, np.ndarray]:
-        """(clock hours, LAeq(1h) [dB(A)]) of receiver *k*."""
-        hours = np.array(sorted(self._hours), np.int64)
-        energy = np.array([self._hours[h][k, :-1].sum() / self._hour_steps[h] for h in hours])
-        return hours, np.maximum(to_level(np.maximum(energy, 1e-300)), FLOOR_DBA) \
-            + self._facade[k]
+        """(clock hours, LAeq(1h) [dB(A)]) of receiver *k*: the energy mean of its step levels
+        in each hour, as the run's LAeq is of all of them."""
+        times, levels = self._series()
+        return hourly_laeq(times, levels[k], self.start_clock_s)
 
     def metrics(self) -> pd.DataFrame:
         """Per receiver: position (:func:`place_receivers`), LAeq over the run, LA10, LA90,
@@ -410,7 +412,7 @@ class ReceiverPass:
             m = period_metrics(times, levels[k], self.step_s, self.start_clock_s) \
                 if len(times) else dict.fromkeys(("LAeq", "LA10", "LA90", "LAmax", "LAeq_day",
                                                   "LAeq_night", "LA10_18h"), np.nan)
-            _, hourly = self._hourly(k) if self._hours else (None, np.zeros(0))
+            _, hourly = self._hourly(k) if len(times) else (None, np.zeros(0))
             sums = total[k]
             energy = sums[:-1].sum()
             mine = events[events.receiver == name] if len(events) else events

@@ -60,13 +60,14 @@ def test_hourly_rates_depart_hour_by_hour(tmp_path):
     assert counts.tolist() == [120, 0, 60]
     assert result.summary["start_time"] == "22:00"
     # a receiver beside the road, hour by hour on the clock (receiver_hours.csv): 22:00, 23:00,
-    # 00:00; the hours' LAeq(1h) average in energy to the run's LAeq (equal hours), the empty
+    # 00:00 (the run ends when its last car has left, within the last hour); the hours'
+    # LAeq(1h), weighted by the steps each holds, average in energy to the run's LAeq; the empty
     # hour is the quietest; a run of 22:00-01:00 covers no whole NSW night or day period
     houses = pd.read_csv(tmp_path / "out" / "receivers.csv", comment="#")
     hours = pd.read_csv(tmp_path / "out" / "receiver_hours.csv", comment="#")
     assert hours.clock.tolist() == ["22:00", "23:00", "00:00"]
-    assert hours.steps.tolist() == [3600, 3600, 3600]
-    mean = 10 * np.log10(np.mean(10 ** (hours.LAeq_1h_dBA / 10)))
+    assert hours.steps.tolist()[:2] == [3600, 3600] and 3000 < hours.steps.iloc[2] <= 3600
+    mean = 10 * np.log10(np.average(10 ** (hours.LAeq_1h_dBA / 10), weights=hours.steps))
     assert mean == pytest.approx(houses.LAeq_dBA.iloc[0], abs=1e-6)
     assert hours.LAeq_1h_dBA.idxmin() == 1
     assert houses.max_LAeq_1h_dBA.iloc[0] == pytest.approx(hours.LAeq_1h_dBA.max(), abs=1e-9)
