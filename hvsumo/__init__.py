@@ -12,11 +12,18 @@ import os
 # hour. Set before pyarrow is first imported; an explicit ARROW_DEFAULT_MEMORY_POOL wins.
 os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
 
-from hvsumo.cortn import cortn_l10, cortn_l10_18h
-from hvsumo.dynamics import TruckSpec, crawl_speed, full_throttle_acceleration
-from hvsumo.errors import InputError
-from hvsumo.fleet import PRESETS, preset
-from hvsumo.profile import GradeProfile, noise_profile, solve_fleet, speed_profile
+import importlib
+
+#: The package's top-level names and their modules, imported on first use (PEP 562): the
+#: process that steps SUMO imports hvsumo.stepping without pandas and the models.
+_EXPORTS = {
+    "cortn_l10": "hvsumo.cortn", "cortn_l10_18h": "hvsumo.cortn",
+    "TruckSpec": "hvsumo.dynamics", "crawl_speed": "hvsumo.dynamics",
+    "full_throttle_acceleration": "hvsumo.dynamics", "InputError": "hvsumo.errors",
+    "PRESETS": "hvsumo.fleet", "preset": "hvsumo.fleet", "GradeProfile": "hvsumo.profile",
+    "noise_profile": "hvsumo.profile", "solve_fleet": "hvsumo.profile",
+    "speed_profile": "hvsumo.profile",
+}
 
 __version__ = "0.1.0"
 
@@ -34,3 +41,15 @@ __all__ = [
     "solve_fleet",
     "speed_profile",
 ]
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'hvsumo' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -30,6 +30,11 @@ FCD_COLUMNS = ("timestep_time", "vehicle_id", "vehicle_x", "vehicle_y", "vehicle
                "vehicle_acceleration")  # the attributes fcd_options asks SUMO for
 
 
+#: Read buffer per column of :func:`read_fcd` [bytes] (without one, pyarrow reads a column's
+#: whole chunk of a row group at once: 2^20 rows in SUMO's files).
+READ_BUFFER_BYTES = 1 << 20
+
+
 def fcd_options(path: str | Path) -> list[str]:
     """SUMO options that write the Parquet FCD (with accelerations) to *path*."""
     return ["--fcd-output", str(path), "--fcd-output.acceleration", "true",
@@ -65,13 +70,14 @@ def iter_steps(batches: Iterator[pa.RecordBatch], key: str) -> Iterator[pa.Table
 def read_fcd(path: str | Path, chunk_rows: int = 200_000) -> Iterator[pa.Table]:
     """SUMO's Parquet FCD at *path* as tables of whole steps, about *chunk_rows* rows each.
 
-    Memory holds one of SUMO's row groups (2^20 rows) being read, one chunk and the rows of one
-    step held over, whatever the file's size.
+    The file is read page by page through a buffer of :data:`READ_BUFFER_BYTES` per column,
+    in this thread: memory holds one chunk, the rows of one step held over and the pages being
+    decoded, not whole column chunks of SUMO's row groups (2^20 rows), whatever the file's size.
     """
-    parquet = pq.ParquetFile(path, pre_buffer=False)
+    parquet = pq.ParquetFile(path, pre_buffer=False, buffer_size=READ_BUFFER_BYTES)
     present = [c for c in FCD_COLUMNS if c in parquet.schema_arrow.names]
-    yield from iter_steps(parquet.iter_batches(batch_size=chunk_rows, columns=present),
-                          "timestep_time")
+    yield from iter_steps(parquet.iter_batches(batch_size=chunk_rows, columns=present,
+                                               use_threads=False), "timestep_time")
 
 
 def base_type(type_ids: pa.Array) -> list[str]:

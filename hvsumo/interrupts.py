@@ -9,8 +9,10 @@ from collections.abc import Iterator
 
 
 @contextlib.contextmanager
-def stop_on_signals() -> Iterator[threading.Event]:
-    """Yield an Event set by the first SIGINT (Ctrl-C) or SIGTERM; a second one interrupts.
+def stop_on_signals(signals: tuple[int, ...] = (signal.SIGINT, signal.SIGTERM)
+                    ) -> Iterator[threading.Event]:
+    """Yield an Event set by the first of *signals* (default SIGINT, i.e. Ctrl-C, and SIGTERM);
+    a second one interrupts.
 
     The run loop checks the event between steps, so a stop never lands inside a write.
     Only in the main thread (signal handlers cannot be installed elsewhere).
@@ -25,7 +27,7 @@ def stop_on_signals() -> Iterator[threading.Event]:
             raise KeyboardInterrupt
         stop.set()
 
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous = {s: signal.signal(s, handler) for s in signals}
     try:
         yield stop
     finally:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import math
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +21,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from hvsumo import __version__
-from hvsumo.control import CONTROL_LOG_COLUMNS, TruckController
+from hvsumo.allocator import return_large_blocks
 from hvsumo.errors import InputError
 from hvsumo.fcd import fcd_options, read_fcd
 from hvsumo.files import check_writable, write_json, write_table
@@ -38,19 +37,13 @@ from hvsumo.passes import (
 from hvsumo.profile import GradeProfile, noise_profiles
 from hvsumo.receivers import ReceiverPass
 from hvsumo.scenario import Scenario
-from hvsumo.simulation import (
-    restrict_heavy_vehicle_lanes,
-    start,
-    sumo_command,
-    write_demand,
-)
+from hvsumo.simulation import sumo_command, write_demand
+from hvsumo.stepping import StepJob, Stepped, step_in_child, step_sumo
 from hvsumo.sumo_install import sumo_version
 from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter
 
 #: FCD rows per pass chunk (an eighth of it with bands): bounds the passes' memory.
 PASS_CHUNK_ROWS = 50_000
-#: Rows of the controller's log per Parquet row group (its memory while SUMO steps).
-CONTROL_LOG_FLUSH_ROWS = 50_000
 #: Truck modes of a run: plugin-driven, or left to SUMO's car-following (speed-limit model).
 TRUCK_MODES = ("plugin", "sumo")
 
@@ -93,13 +86,6 @@ def run_metadata(scenario: Scenario, trucks: str) -> dict[str, str]:
     }
 
 
-def _progress(total_s: float, enabled: bool | None):
-    from tqdm import tqdm
-
-    return tqdm(total=round(total_s), unit="sim s", delay=2.0, leave=False,
-                disable=None if enabled is None else not enabled)
-
-
 def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin",
                  gui: bool = False, progress: bool | None = None,
                  cache_dir: Path | None = None) -> RunResult:
@@ -133,11 +119,22 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     for stale in (fcd_path, log_path):
         stale.unlink(missing_ok=True)
 
+    job = StepJob(
+        command=sumo_command(scenario, net, routes, sumo_dir / "sumo.log", gui)
+        + fcd_options(fcd_path),
+        route_edges=layout.route_edges, heavy_vehicle_lanes=scenario.heavy_vehicle_lanes,
+        source=str(scenario.path), trucks=dict(scenario.trucks) if trucks == "plugin" else None,
+        step_s=scenario.step_s, ballistic=scenario.step_method == "ballistic",
+        descent_speed=(scenario.heavy_descent_speed_kmh or math.inf) / 3.6,
+        duration_s=scenario.duration_s, log_path=log_path, progress=progress, gui=gui)
+
     with stop_on_signals() as stop:
         started = time.perf_counter()
-        stepped = _step_sumo(scenario, net, layout.route_edges, routes, sumo_dir, fcd_path,
-                             log_path, trucks, gui, progress, stop)
+        # libsumo steps in a child process, whose memory (SUMO's FCD writer) is freed before
+        # the passes; sumo-gui runs in its own process already (traci)
+        stepped = step_sumo(job, stop) if gui else step_in_child(job, stop, sumo_dir)
         sumo_s = time.perf_counter() - started
+        return_large_blocks()  # the passes' large blocks back to the OS when freed
         partial = stepped.partial
         receivers = ReceiverPass(scenario.receivers, scenario.propagation, layout,
                                  scenario.step_s, scenario.start_clock_s, str(scenario.path)) \
@@ -182,7 +179,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
 
 
 def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayout, trucks: str,
-                   metadata: dict[str, str], stepped: _Stepped, passes: RunPasses,
+                   metadata: dict[str, str], stepped: Stepped, passes: RunPasses,
                    trace: TraceWriter, sources: TraceWriter, partial: bool, started: float,
                    sumo_s: float) -> RunResult:
     """The tables, figures and summary of a run (each written whole, then renamed)."""
@@ -238,77 +235,6 @@ def _receiver_stream(out: Path, metadata: dict[str, str], receivers):
     with TraceWriter(out / "receiver_levels.parquet", metadata,
                      columns=RECEIVER_LEVEL_COLUMNS) as stream:
         yield stream
-
-
-@dataclass(frozen=True)
-class _Stepped:
-    """What stepping SUMO gave: steps run, SUMO's collision and teleport counts, a stop."""
-
-    steps: int
-    collisions: int
-    teleports: int
-    partial: bool
-    control_s: float
-    left_in_network: int  # vehicles still running or waiting to depart at the end
-
-
-def _step_sumo(scenario: Scenario, net: Path, route_edges: tuple[str, ...], routes: Path,
-               sumo_dir: Path, fcd_path: Path, log_path: Path, trucks: str, gui: bool,
-               progress: bool | None, stop: threading.Event) -> _Stepped:
-    """Step SUMO to the end of the scenario (or a stop), commanding the plugin trucks.
-
-    SUMO writes every vehicle's FCD to *fcd_path* itself; the controller logs its trucks'
-    flags to *log_path*. Both files are closed (readable) on return, also after a stop.
-    """
-    command = sumo_command(scenario, net, routes, sumo_dir / "sumo.log", gui)
-    sim = start(command + fcd_options(fcd_path), gui)
-    try:
-        restrict_heavy_vehicle_lanes(sim, route_edges, scenario.heavy_vehicle_lanes,
-                                     str(scenario.path))
-    except InputError:
-        sim.close()
-        raise
-    collisions = teleports = steps = left = 0
-    control_s = 0.0
-    partial = False
-    clock = time.perf_counter
-    try:
-        with (_progress(scenario.duration_s, progress) as bar,
-              TraceWriter(log_path, flush_rows=CONTROL_LOG_FLUSH_ROWS,
-                          columns=CONTROL_LOG_COLUMNS) as log):
-            controller = TruckController(
-                sim, scenario.trucks, scenario.step_s,
-                ballistic=scenario.step_method == "ballistic", log=log,
-                descent_speed=(scenario.heavy_descent_speed_kmh or math.inf) / 3.6
-            ) if trucks == "plugin" else None
-            simulation = sim.simulation
-            try:
-                while simulation.getTime() < scenario.duration_s - 1e-9:
-                    if stop.is_set():
-                        partial = True
-                        break
-                    sim.simulationStep()
-                    steps += 1
-                    collisions += simulation.getCollidingVehiclesNumber()
-                    teleports += simulation.getStartingTeleportNumber()
-                    if controller is not None:
-                        begin = clock()
-                        controller.step()
-                        control_s += clock() - begin
-                    if steps % 200 == 0:
-                        bar.update(round(simulation.getTime()) - bar.n)
-                    if simulation.getMinExpectedNumber() == 0:
-                        break
-            finally:  # the log holds every step SUMO made, also after a second Ctrl-C
-                if controller is not None:
-                    controller.flush_log()
-                left = simulation.getMinExpectedNumber()
-    except KeyboardInterrupt:  # a second Ctrl-C: stop stepping, keep what SUMO wrote
-        partial = True
-    finally:
-        with contextlib.suppress(Exception):
-            sim.close()
-    return _Stepped(steps, collisions, teleports, partial, control_s, left)
 
 
 def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,

@@ -12,10 +12,13 @@ import os
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hvsumo.errors import InputError, SimulationError
-from hvsumo.scenario import Scenario
 from hvsumo.sumo_install import sumo_binary
+
+if TYPE_CHECKING:  # not imported at run time: the stepping process does without pandas
+    from hvsumo.scenario import Scenario
 
 #: SUMO vType defaults for trucks (SUMO names). speedDev 0 for reproducible trucks. SUMO's
 #: LC2013 speed gain lets a truck pull out past a slower one where a lane is free, judged

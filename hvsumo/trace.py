@@ -37,15 +37,18 @@ from collections import defaultdict
 from collections.abc import Mapping
 from pathlib import Path
 from types import TracebackType
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
 import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
 from hvsumo.errors import InputError
 from hvsumo.files import PARQUET_METADATA_PREFIX, metadata_comment_lines
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: The columns every trace holds, in order, with their storage type.
 TRACE_COLUMNS: dict[str, str] = {
@@ -106,9 +109,12 @@ _ARROW_TYPES = {"float64": pa.float64(), "string": pa.string(), "bool": pa.bool_
 _PANDAS_CSV_DTYPES = {"float64": np.float64, "string": str, "bool": bool, "int32": np.int32}
 _KEY_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*")
 _TAIL_BYTES = 4096
-#: pandas < 3 parses CSV floats exactly only when asked; pandas 3 does by default (and deprecates
-#: the argument).
-_EXACT_FLOATS = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
+
+
+def _exact_floats(pd) -> dict:
+    """pandas < 3 parses CSV floats exactly only when asked; pandas 3 does by default (and
+    deprecates the argument)."""
+    return {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
 
 
 def band_column(f_Hz: float) -> str:
@@ -435,6 +441,8 @@ def read_trace(path: str | Path) -> pd.DataFrame:
     InputError
         For an unknown extension or a missing file.
     """
+    import pandas as pd  # here: the stepping process writes traces without pandas
+
     path, fmt = _existing(path)
     if fmt == "parquet":
         return pd.read_parquet(path)
@@ -453,7 +461,7 @@ def read_trace(path: str | Path) -> pd.DataFrame:
             f.seek(0)
             source = f
         try:
-            return pd.read_csv(source, comment="#", dtype=dtypes, **_EXACT_FLOATS)
+            return pd.read_csv(source, comment="#", dtype=dtypes, **_exact_floats(pd))
         except pd.errors.EmptyDataError:  # killed before the first flush: metadata only
             return pd.DataFrame({c: pd.Series(dtype=dtypes[c]) for c in kinds})
 

@@ -13,8 +13,9 @@ import pandas as pd
 import pytest
 
 from hvsumo.dynamics import AccelerationCoefficients, stack_trucks
-from hvsumo.run import CONTROL_LOG_FLUSH_ROWS, run_scenario
+from hvsumo.run import run_scenario
 from hvsumo.scenario import SCENARIO_DIR, load_scenario
+from hvsumo.stepping import CONTROL_LOG_FLUSH_ROWS
 from hvsumo.trace import read_trace, read_trace_metadata
 
 pytestmark = pytest.mark.sumo

@@ -1,0 +1,37 @@
+"""The C allocator's handling of large blocks, for processes whose peak memory matters.
+
+glibc's malloc serves a block of at least its mmap threshold with a mapping of its own, given
+back to the operating system when freed; smaller blocks come from its heaps, which keep freed
+memory for reuse. The threshold starts at 128 KiB and rises to the size of each large block
+freed (up to 32 MiB), so that after SUMO's Parquet writer or pyarrow's reader freed buffers of a
+few MiB, the next ones of that size come from the heaps, whose high-water mark then stays: the
+peak memory of a long run grew with its duration (measured on the 6 h peak of the day
+scenario: the stepping process 512 MiB with glibc's default, 358 MiB with a fixed 1 MiB; the
+passes 440 and 395 MiB). A fixed threshold (``mallopt(M_MMAP_THRESHOLD)``, which also turns the
+rise off) keeps every block of 1 MiB or more out of the heaps; smaller ones (a pass chunk's
+columns of 50 000 values) are still reused from them (a threshold of 256 KiB made the passes
+30 % slower).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import sys
+
+#: Blocks of this size or more get their own mapping, returned when freed [bytes].
+MMAP_THRESHOLD_BYTES = 1 << 20
+_M_MMAP_THRESHOLD = -3  # glibc's malloc.h
+
+
+def return_large_blocks(threshold: int = MMAP_THRESHOLD_BYTES) -> bool:
+    """Fix glibc's mmap threshold at *threshold* for this process; False where there is no glibc.
+
+    Process-wide and for the rest of the process's life (blocks allocated before keep where they
+    are).
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    with contextlib.suppress(OSError, AttributeError):
+        return bool(ctypes.CDLL(None).mallopt(_M_MMAP_THRESHOLD, int(threshold)))
+    return False

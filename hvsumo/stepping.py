@@ -1,0 +1,225 @@
+"""Stepping SUMO for a run: in a child process of its own (libsumo), or here (the GUI, traci).
+
+SUMO steps with its native Parquet FCD output on while :class:`~hvsumo.control.TruckController`
+commands the plugin trucks and logs their flags. With libsumo, SUMO runs inside the process that
+imports it, and its Parquet FCD writer holds up to two of its row groups of 2^20 rows (about
+300 MB on a busy road); :func:`step_in_child` therefore steps in a child process (``python -c``,
+which imports numpy, pyarrow and libsumo, not pandas), so that all of SUMO's memory goes back to
+the operating system when the child exits, before the passes read the FCD back. The GUI runs
+sumo-gui in its own process already (traci): :func:`step_sumo` steps it from this process.
+
+Stops: the parent forwards its first SIGINT or SIGTERM to the child as SIGTERM, and the child
+ends at the next step boundary (a second one interrupts its stepping at once); the child ignores
+SIGINT (a terminal's Ctrl-C reaches the whole process group) and gets SIGTERM when its parent
+dies. Both files, the FCD and the controller's log, are closed (readable) when the child ends,
+also after a stop.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from hvsumo.errors import InputError, SimulationError
+
+#: Rows of the controller's log per Parquet row group (its memory while SUMO steps).
+CONTROL_LOG_FLUSH_ROWS = 50_000
+#: How often the parent looks at its stop flag while the child steps [s].
+POLL_S = 0.05
+#: The child's command: SIGINT ignored before anything is imported, then :func:`main`.
+CHILD_CODE = ("import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+              "from hvsumo.stepping import main; main()")
+
+
+@dataclass(frozen=True)
+class StepJob:
+    """What stepping SUMO needs (plain values and paths: pickled for the child).
+
+    ``trucks`` holds the plugin trucks (vType id → TruckSpec), None when SUMO drives them.
+    """
+
+    command: list[str]  # SUMO's command line, FCD options included
+    route_edges: tuple[str, ...]
+    heavy_vehicle_lanes: tuple[int, ...] | None
+    source: str  # the scenario file, for error messages
+    trucks: dict | None
+    step_s: float
+    ballistic: bool
+    descent_speed: float  # [m/s], inf without a descent speed
+    duration_s: float
+    log_path: Path
+    progress: bool | None
+    gui: bool = False
+
+
+@dataclass(frozen=True)
+class Stepped:
+    """What stepping SUMO gave: steps run, SUMO's collision and teleport counts, a stop."""
+
+    steps: int
+    collisions: int
+    teleports: int
+    partial: bool
+    control_s: float
+    left_in_network: int  # vehicles still running or waiting to depart at the end
+
+
+def _progress(total_s: float, enabled: bool | None):
+    from tqdm import tqdm
+
+    return tqdm(total=round(total_s), unit="sim s", delay=2.0, leave=False,
+                disable=None if enabled is None else not enabled)
+
+
+def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
+    """Step SUMO in this process to the end of the run (or a stop), commanding the plugin trucks.
+
+    SUMO writes every vehicle's FCD itself (the options in ``job.command``); the controller logs
+    its trucks' flags to ``job.log_path``. Both files are closed (readable) on return, also
+    after a stop.
+    """
+    from hvsumo.control import CONTROL_LOG_COLUMNS, TruckController
+    from hvsumo.simulation import restrict_heavy_vehicle_lanes, start
+    from hvsumo.trace import TraceWriter
+
+    sim = start(job.command, job.gui)
+    try:
+        restrict_heavy_vehicle_lanes(sim, job.route_edges, job.heavy_vehicle_lanes, job.source)
+    except InputError:
+        sim.close()
+        raise
+    collisions = teleports = steps = left = 0
+    control_s = 0.0
+    partial = False
+    clock = time.perf_counter
+    try:
+        with (_progress(job.duration_s, job.progress) as bar,
+              TraceWriter(job.log_path, flush_rows=CONTROL_LOG_FLUSH_ROWS,
+                          columns=CONTROL_LOG_COLUMNS) as log):
+            controller = TruckController(
+                sim, job.trucks, job.step_s, ballistic=job.ballistic, log=log,
+                descent_speed=job.descent_speed) if job.trucks is not None else None
+            simulation = sim.simulation
+            try:
+                while simulation.getTime() < job.duration_s - 1e-9:
+                    if stop.is_set():
+                        partial = True
+                        break
+                    sim.simulationStep()
+                    steps += 1
+                    collisions += simulation.getCollidingVehiclesNumber()
+                    teleports += simulation.getStartingTeleportNumber()
+                    if controller is not None:
+                        begin = clock()
+                        controller.step()
+                        control_s += clock() - begin
+                    if steps % 200 == 0:
+                        bar.update(round(simulation.getTime()) - bar.n)
+                    if simulation.getMinExpectedNumber() == 0:
+                        break
+            finally:  # the log holds every step SUMO made, also after a second stop
+                if controller is not None:
+                    controller.flush_log()
+                left = simulation.getMinExpectedNumber()
+    except KeyboardInterrupt:  # a second stop: end the stepping, keep what SUMO wrote
+        partial = True
+    finally:
+        with contextlib.suppress(Exception):
+            sim.close()
+    return Stepped(steps, collisions, teleports, partial, control_s, left)
+
+
+def step_in_child(job: StepJob, stop: threading.Event, work_dir: Path) -> Stepped:
+    """:func:`step_sumo` in a child process; *work_dir* holds the job and result files.
+
+    The parent waits, forwarding a stop (*stop* set, or a KeyboardInterrupt while waiting) to
+    the child as SIGTERM. The child's InputError and SimulationError are raised here as they
+    were raised there.
+
+    Raises
+    ------
+    SimulationError
+        If the child ended without a result (killed, out of memory, crashed).
+    """
+    work_dir.mkdir(parents=True, exist_ok=True)
+    job_path, result_path = work_dir / "step_job.pickle", work_dir / "step_result.pickle"
+    result_path.unlink(missing_ok=True)
+    job_path.write_bytes(pickle.dumps(job))
+    package_root = str(Path(__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        p for p in (package_root, os.environ.get("PYTHONPATH")) if p)}
+    child = subprocess.Popen([sys.executable, "-c", CHILD_CODE, str(job_path),
+                              str(result_path)], env=env)
+    forwarded = 0
+    try:
+        while True:
+            try:
+                child.wait(timeout=POLL_S)
+                break
+            except subprocess.TimeoutExpired:
+                if stop.is_set() and not forwarded:
+                    child.send_signal(signal.SIGTERM)
+                    forwarded = 1
+            except KeyboardInterrupt:  # a second stop: the child's stepping ends at once
+                if forwarded < 2:
+                    child.send_signal(signal.SIGTERM)
+                    forwarded = 2
+    finally:
+        if child.poll() is None:  # an exception of our own: do not leave SUMO running
+            child.kill()
+            child.wait()
+        job_path.unlink(missing_ok=True)
+    if not result_path.exists():
+        raise SimulationError(f"SUMO's stepping process ended with exit status "
+                              f"{child.returncode} and no result (killed, or out of memory?)")
+    kind, value = pickle.loads(result_path.read_bytes())
+    result_path.unlink()
+    if kind == "stepped":
+        return value
+    error_type, args = value
+    raise {"InputError": InputError, "SimulationError": SimulationError}.get(
+        error_type, SimulationError)(*args)
+
+
+def _die_with_parent() -> None:
+    """Ask Linux for SIGTERM when the parent dies (a stop, at the next step boundary)."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
+def main(argv: list[str] | None = None) -> None:
+    """The child: step the pickled job at argv[0], write ("stepped", Stepped) or
+    ("error", (type name, args)) to argv[1]."""
+    from hvsumo.allocator import return_large_blocks
+    from hvsumo.files import atomic_path
+    from hvsumo.interrupts import stop_on_signals
+
+    return_large_blocks()  # SUMO's FCD writer frees buffers of MiBs: back to the OS
+    job_path, result_path = (Path(a) for a in (argv or sys.argv[1:]))
+    _die_with_parent()
+    job = pickle.loads(job_path.read_bytes())
+    try:
+        with stop_on_signals(signals=(signal.SIGTERM,)) as stop:
+            result = ("stepped", step_sumo(job, stop))
+    except InputError as err:
+        result = ("error", ("InputError", (err.detail, err.source)))
+    except SimulationError as err:
+        result = ("error", ("SimulationError", err.args))
+    except Exception as err:  # anything else: its one line, as SUMO's refusal
+        from hvsumo.errors import describe
+
+        result = ("error", ("SimulationError", (f"SUMO's stepping failed: {describe(err)}",)))
+    with atomic_path(result_path) as tmp:
+        Path(tmp).write_bytes(pickle.dumps(result))
