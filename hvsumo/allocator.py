@@ -15,13 +15,26 @@ columns of 50 000 values) are still reused from them (a threshold of 256 KiB mad
 
 from __future__ import annotations
 
-import contextlib
 import ctypes
+import functools
 import sys
 
 #: Blocks of this size or more get their own mapping, returned when freed [bytes].
 MMAP_THRESHOLD_BYTES = 1 << 20
 _M_MMAP_THRESHOLD = -3  # glibc's malloc.h
+
+
+@functools.cache
+def _libc():
+    """glibc's C library, or None (another platform or C library)."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt, libc.malloc_trim  # noqa: B018 (glibc's, not musl's)
+    except (OSError, AttributeError):
+        return None
+    return libc
 
 
 def return_large_blocks(threshold: int = MMAP_THRESHOLD_BYTES) -> bool:
@@ -30,8 +43,18 @@ def return_large_blocks(threshold: int = MMAP_THRESHOLD_BYTES) -> bool:
     Process-wide and for the rest of the process's life (blocks allocated before keep where they
     are).
     """
-    if not sys.platform.startswith("linux"):
-        return False
-    with contextlib.suppress(OSError, AttributeError):
-        return bool(ctypes.CDLL(None).mallopt(_M_MMAP_THRESHOLD, int(threshold)))
-    return False
+    libc = _libc()
+    return libc is not None and bool(libc.mallopt(_M_MMAP_THRESHOLD, int(threshold)))
+
+
+def release_free_memory() -> None:
+    """Give the free pages inside glibc's heaps back to the OS (``malloc_trim(0)``).
+
+    What a pass chunk freed (blocks under the mmap threshold) stays in the heaps, in holes
+    between the blocks still in use, and the heaps' resident size grew chunk after chunk over a
+    day (the passes of the day scenario: 274 to 447 MiB; trimmed after every chunk, 220 to
+    330 MiB, for 2 % of the passes' time).
+    """
+    libc = _libc()
+    if libc is not None:
+        libc.malloc_trim(0)

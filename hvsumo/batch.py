@@ -70,6 +70,7 @@ import numpy as np
 import pandas as pd
 
 from hvsumo import __version__
+from hvsumo.cli import add_batch_arguments  # noqa: F401 (its options, defined with the CLI's)
 from hvsumo.dynamics import TruckSpec
 from hvsumo.errors import InputError, describe
 from hvsumo.files import check_writable, write_json, write_table
@@ -462,21 +463,6 @@ def _versions(dask: bool) -> dict[str, str]:
 
 # --------------------------------------------------------------------------------------------
 # the command line
-
-
-def add_batch_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """The options of ``hvsumo batch``."""
-    parser.add_argument("study", help="study TOML (see hvsumo.study; e.g. "
-                                      "scenarios/fleet_study.toml)")
-    parser.add_argument("--out", default=None,
-                        help="output folder (default hvsumo-out/batch-<study file stem>)")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="processes of the local pool (default: the number of CPUs)")
-    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                        help="run on the Dask scheduler at ADDRESS (tcp://host:8786) instead "
-                             "of a local process pool (needs hvsumo[dask])")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    return parser
 
 
 def batch_command(args: argparse.Namespace) -> int:

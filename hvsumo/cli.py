@@ -123,6 +123,27 @@ def _compare(args) -> int:
     return 0
 
 
+def add_batch_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The options of ``hvsumo batch``."""
+    parser.add_argument("study", help="study TOML (see hvsumo.study; e.g. "
+                                      "scenarios/fleet_study.toml)")
+    parser.add_argument("--out", default=None,
+                        help="output folder (default hvsumo-out/batch-<study file stem>)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="processes of the local pool (default: the number of CPUs)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on the Dask scheduler at ADDRESS (tcp://host:8786) instead "
+                             "of a local process pool (needs hvsumo[dask])")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def _batch(args) -> int:
+    from hvsumo.batch import batch_command  # here: pandas and the study, for a batch only
+
+    return batch_command(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hvsumo", description="Heavy vehicles on grade in SUMO, and the noise they make.")
@@ -161,13 +182,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_compare)
 
-    from hvsumo.batch import add_batch_arguments, batch_command
     from hvsumo.network import add_build_network_arguments, build_network_command
 
     p = sub.add_parser("batch", help="a fleet study over truck configurations (process pool "
                                      "or Dask)")
     add_batch_arguments(p)
-    p.set_defaults(func=batch_command)
+    p.set_defaults(func=_batch)
 
     p = sub.add_parser("build-network", help="build a SUMO network with slopes from a profile")
     add_build_network_arguments(p)

@@ -39,9 +39,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from functools import cache
 from importlib import resources
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 from numpy.typing import ArrayLike
 
 from hvsumo.decibel import to_energy, to_level
@@ -50,6 +50,9 @@ from hvsumo.octaves import (  # noqa: F401 (CNOSSOS-EU's bands and their A-weigh
     octave_a_weighted_total,
     octave_a_weighting,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: CNOSSOS-EU reference speed v_ref = 70 km/h [m/s] (Eqs. 2.2.4, 2.2.11).
 REFERENCE_SPEED = 70.0 / 3.6
@@ -69,6 +72,8 @@ COEFFICIENT_SETS = ("2015", "2021")
 
 @cache
 def _table(name: str) -> pd.DataFrame:
+    import pandas as pd  # here: a run's parent process steps SUMO without pandas
+
     with resources.files("hvsumo").joinpath("data", name).open() as f:
         return pd.read_csv(f, comment="#", dtype={"category": str})
 

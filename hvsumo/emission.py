@@ -24,9 +24,9 @@ from __future__ import annotations
 
 from functools import cache
 from importlib import resources
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 from numpy.typing import ArrayLike
 
 from hvsumo.cnossos import category_for_axles
@@ -35,6 +35,9 @@ from hvsumo.cnossos import propulsion_spectrum as cnossos_propulsion
 from hvsumo.cnossos import rolling_spectrum as cnossos_rolling
 from hvsumo.decibel import energetic_sum, to_energy, to_level
 from hvsumo.octaves import octave_a_weighted_total
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Emission models a scenario may choose.
 EMISSION_MODELS = ("nord2000", "cnossos")
@@ -52,6 +55,8 @@ CATEGORIES = (1, 3)
 
 @cache
 def _table(name: str) -> pd.DataFrame:
+    import pandas as pd  # here: a run's parent process steps SUMO without pandas
+
     with resources.files("hvsumo").joinpath("data", name).open() as f:
         return pd.read_csv(f, comment="#")
 

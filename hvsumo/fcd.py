@@ -19,10 +19,10 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pyarrow as pa
-import pyarrow.parquet as pq
+if TYPE_CHECKING:  # imported where used: the run's process starts SUMO's without them
+    import pyarrow as pa
 
 #: The FCD columns hvsumo reads.
 FCD_COLUMNS = ("timestep_time", "vehicle_id", "vehicle_x", "vehicle_y", "vehicle_z",
@@ -51,6 +51,9 @@ def iter_steps(batches: Iterator[pa.RecordBatch], key: str) -> Iterator[pa.Table
     The rows of the last key value of a batch are held back and joined to the next batch, so a
     step is never split between two tables.
     """
+    import numpy as np
+    import pyarrow as pa
+
     held = None
     for batch in batches:
         table = pa.Table.from_batches([batch])
@@ -74,6 +77,8 @@ def read_fcd(path: str | Path, chunk_rows: int = 200_000) -> Iterator[pa.Table]:
     in this thread: memory holds one chunk, the rows of one step held over and the pages being
     decoded, not whole column chunks of SUMO's row groups (2^20 rows), whatever the file's size.
     """
+    import pyarrow.parquet as pq
+
     parquet = pq.ParquetFile(path, pre_buffer=False, buffer_size=READ_BUFFER_BYTES)
     present = [c for c in FCD_COLUMNS if c in parquet.schema_arrow.names]
     yield from iter_steps(parquet.iter_batches(batch_size=chunk_rows, columns=present,

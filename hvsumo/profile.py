@@ -12,9 +12,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 from numpy.typing import ArrayLike
 
 from hvsumo.dynamics import (
@@ -26,6 +26,9 @@ from hvsumo.dynamics import (
 )
 from hvsumo.emission import vehicle_levels
 from hvsumo.errors import InputError
+
+if TYPE_CHECKING:  # imported where used: a run's parent process steps SUMO without pandas
+    import pandas as pd
 
 #: Steepest grade a profile may hold [-] (30 %: beyond any road a truck drives).
 MAX_ABS_GRADE = 0.30
@@ -150,6 +153,8 @@ class GradeProfile:
 
     def segments(self) -> pd.DataFrame:
         """The constant-grade segments: start_m, end_m, grade_pct, elevation_{start,end}_m."""
+        import pandas as pd
+
         return pd.DataFrame({
             "start_m": self.chainage_m[:-1], "end_m": self.chainage_m[1:],
             "grade_pct": 100.0 * self.grades,
@@ -343,6 +348,8 @@ def speed_profiles(trucks: Sequence[TruckSpec], profile: GradeProfile, v0: Array
     stalled_at = sol.stalled_at_m()
     out = []
     for k in range(len(trucks)):
+        import pandas as pd
+
         df = pd.DataFrame({
             "chainage_m": sol.chainage_m,
             "grade_pct": 100.0 * grade[k],

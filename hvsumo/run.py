@@ -15,32 +15,27 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-
-import pandas as pd
-import pyarrow.compute as pc
-import pyarrow.parquet as pq
+from typing import TYPE_CHECKING
 
 from hvsumo import __version__
-from hvsumo.allocator import return_large_blocks
+from hvsumo.allocator import release_free_memory, return_large_blocks
 from hvsumo.errors import InputError
-from hvsumo.fcd import fcd_options, read_fcd
+from hvsumo.fcd import fcd_options
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.layout import NetworkLayout
 from hvsumo.network import network_for_profile
-from hvsumo.passes import (
-    RECEIVER_LEVEL_COLUMNS,
-    ControlLogReader,
-    EngineBrakeNoise,
-    RunPasses,
-)
 from hvsumo.profile import GradeProfile, noise_profiles
-from hvsumo.receivers import ReceiverPass
 from hvsumo.scenario import Scenario
 from hvsumo.simulation import sumo_command, write_demand
 from hvsumo.stepping import StepJob, Stepped, step_in_child, step_sumo
 from hvsumo.sumo_install import sumo_version
-from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from hvsumo.passes import RunPasses
+    from hvsumo.trace import TraceWriter
 
 #: FCD rows per pass chunk (an eighth of it with bands): bounds the passes' memory.
 PASS_CHUNK_ROWS = 50_000
@@ -134,6 +129,15 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         # the passes; sumo-gui runs in its own process already (traci)
         stepped = step_sumo(job, stop) if gui else step_in_child(job, stop, sumo_dir)
         sumo_s = time.perf_counter() - started
+        # imported only now: while the child steps, this process holds no pandas, no passes
+        import pyarrow.compute as pc
+        import pyarrow.parquet as pq
+
+        from hvsumo.fcd import read_fcd
+        from hvsumo.passes import ControlLogReader, EngineBrakeNoise, RunPasses
+        from hvsumo.receivers import ReceiverPass
+        from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter
+
         return_large_blocks()  # the passes' large blocks back to the OS when freed
         partial = stepped.partial
         receivers = ReceiverPass(scenario.receivers, scenario.propagation, layout,
@@ -163,6 +167,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
                     last = round(pc.max(chunk.column("timestep_time")).as_py()
                                  / scenario.step_s)
                     passes.add(chunk, log.until(last))
+                    release_free_memory()  # the chunk's pages, not a heap that grows
                 if partial:
                     for stream in (trace, sources, receiver_stream):
                         if stream is not None:
@@ -232,6 +237,9 @@ def _receiver_stream(out: Path, metadata: dict[str, str], receivers):
     if receivers is None:
         yield None
         return
+    from hvsumo.passes import RECEIVER_LEVEL_COLUMNS
+    from hvsumo.trace import TraceWriter
+
     with TraceWriter(out / "receiver_levels.parquet", metadata,
                      columns=RECEIVER_LEVEL_COLUMNS) as stream:
         yield stream
