@@ -6,10 +6,12 @@ numpy functions in SI units; :mod:`hvsumo.control` binds them to a running libsu
 
 import os
 
-# Arrow's system allocator: SUMO's Parquet FCD writer (libsumo, in this process) frees its row-group
-# buffers to the process heap, and the passes that read the FCD back then reuse that memory
-# instead of growing a second (mimalloc) heap: 0.50 GB instead of 0.73 GB peak RSS for the mixed
-# hour. Set before pyarrow is first imported; an explicit ARROW_DEFAULT_MEMORY_POOL wins.
+# Arrow's system allocator (glibc's malloc) rather than its default (mimalloc), in both processes of
+# a run (the child that steps SUMO inherits the variable): SUMO's Parquet FCD writer (libsumo's
+# Arrow), the controller's log and the passes then allocate from glibc, whose large blocks
+# hvsumo.allocator returns to the OS when freed and whose free heap pages it trims. Measured on
+# the 6 h peak of the day scenario: the stepping process 358 MiB against 519 MiB with mimalloc.
+# Set before pyarrow is first imported; an explicit ARROW_DEFAULT_MEMORY_POOL wins.
 os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
 
 import importlib

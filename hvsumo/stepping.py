@@ -203,7 +203,6 @@ def main(argv: list[str] | None = None) -> None:
     """The child: step the pickled job at argv[0], write ("stepped", Stepped) or
     ("error", (type name, args)) to argv[1]."""
     from hvsumo.allocator import return_large_blocks
-    from hvsumo.files import atomic_path
     from hvsumo.interrupts import stop_on_signals
 
     return_large_blocks()  # SUMO's FCD writer frees buffers of MiBs: back to the OS
@@ -221,5 +220,6 @@ def main(argv: list[str] | None = None) -> None:
         from hvsumo.errors import describe
 
         result = ("error", ("SimulationError", (f"SUMO's stepping failed: {describe(err)}",)))
-    with atomic_path(result_path) as tmp:
-        Path(tmp).write_bytes(pickle.dumps(result))
+    tmp = result_path.with_name(result_path.name + ".tmp")  # the parent sees it whole or not
+    tmp.write_bytes(pickle.dumps(result))
+    os.replace(tmp, result_path)

@@ -127,19 +127,31 @@ def test_point_source_map_and_metadata(mixed):
 
 
 def _peak_rss_mb(scenario: Path, out: Path) -> float:
-    code = ("import resource, sys; from hvsumo.cli import main; "
-            "main(['run', sys.argv[1], '--out', sys.argv[2], '--no-progress']); "
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)")
-    done = subprocess.run([sys.executable, "-c", code, str(scenario), str(out)],
-                          capture_output=True, text=True, check=True)
-    return float(done.stdout.strip().splitlines()[-1])
+    """Peak RSS of a CLI run's process tree (the run and its SUMO stepping child), sampled."""
+    import psutil
+
+    proc = subprocess.Popen([sys.executable, "-m", "hvsumo.cli", "run", str(scenario), "--out",
+                             str(out), "--no-progress"], stdout=subprocess.DEVNULL)
+    root, peak = psutil.Process(proc.pid), 0
+    while proc.poll() is None:
+        total = 0
+        for p in (root, *root.children(recursive=True)):
+            try:
+                total += p.memory_info().rss
+            except psutil.Error:
+                pass
+        peak = max(peak, total)
+        time.sleep(0.05)
+    assert proc.returncode == 0
+    return peak / 2**20
 
 
 def test_memory_is_bounded_by_duration(tmp_path):
     # issue 4: 1 h and 2 h of the mixed stream (trace flushed every 200 000 rows, point sources
     # streamed to disk): the peak RSS must not grow with the duration, ≤ 10 % more (measured
     # 1.02-1.04; from 30 min to 1 h it still grows 10 % while the network fills and the first
-    # flushes happen, so shorter runs would not test the steady state)
+    # flushes happen, so shorter runs would not test the steady state). Issue 9: SUMO steps in
+    # a child process, so the peak is that of the process tree
     peaks = []
     for minutes in (60, 120):
         text = MIXED.read_text().replace("duration_s = 3600", f"duration_s = {60 * minutes}")
