@@ -42,6 +42,9 @@ from hvsumo.profile import GradeProfile
 
 #: Resolution of the written PNGs [dots per inch].
 DPI = 150
+#: zlib level of the PNGs: 1 instead of Pillow's 6 (the same pixels; a figure is written in
+#: 0.17-0.26 s instead of 0.30-0.37 s, and its file is about 10 % larger)
+PNG_COMPRESS_LEVEL = 1
 
 #: One colour per quantity, the same in every figure.
 COLORS = {
@@ -111,7 +114,8 @@ def _save(fig: Figure, path: str | Path, metadata: Mapping[str, str] | None = No
     scenario, versions) goes into the PNG's text chunks."""
     path = Path(path)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=DPI, format="png", metadata=dict(metadata or {}))
+        fig.savefig(tmp, dpi=DPI, format="png", metadata=dict(metadata or {}),
+                    pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     return path
 
 
