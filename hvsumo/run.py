@@ -270,19 +270,32 @@ def _receiver_stream(out: Path, metadata: dict[str, str], receivers):
 MAX_HISTORY_FIGURES = 8
 
 
+def _receiver_series(path: Path, names: list[str]) -> pd.DataFrame:
+    """The step levels of the receivers *names*, read batch by batch (a day of every receiver's
+    steps is not held at once)."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    columns = ["time_s", "receiver", "LAeq_dBA", "heavy_LAeq_dBA", "engine_LAeq_dBA"]
+    wanted = pa.array(names, pa.string())
+    parts = [batch.filter(pc.is_in(batch.column("receiver"), value_set=wanted))
+             for batch in pq.ParquetFile(path).iter_batches(batch_size=65536, columns=columns)]
+    table = pa.Table.from_batches(parts) if parts else pa.table({c: [] for c in columns})
+    return table.to_pandas()
+
+
 def write_receiver_figures(out: Path, scenario: Scenario, receivers: pd.DataFrame,
                            events: pd.DataFrame, metadata: dict[str, str]) -> list:
     """The receivers' time histories (:data:`MAX_HISTORY_FIGURES`) and, with receiver lines,
     their level against distance, CoRTN's L10 beside it."""
-    import pandas as pd
 
     from hvsumo import plots
 
     written = []
     alone = receivers[receivers.line == ""]
     chosen = (alone if len(alone) else receivers.nlargest(1, "LAeq_dBA")).name.tolist()
-    levels = pd.read_parquet(out / "receiver_levels.parquet",
-                             filters=[("receiver", "in", chosen[:MAX_HISTORY_FIGURES])])
+    levels = _receiver_series(out / "receiver_levels.parquet", chosen[:MAX_HISTORY_FIGURES])
     for name in chosen[:MAX_HISTORY_FIGURES]:
         written.append(plots.figure_receiver_history(
             out / f"receiver_{name}.png", levels, events, name,
