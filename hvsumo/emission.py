@@ -436,10 +436,29 @@ def cnossos_vehicle_levels(speed, heavy, axles, grade, temperature_c: float = 20
     bands : numpy.ndarray or None
         Total L_W per octave band [dB re 1 pW], shape (n, 8), if *bands*.
     """
-    rolling_w, propulsion_w = cnossos_octave_sound_power(speed, heavy, axles, grade,
-                                                         temperature_c, coefficients,
-                                                         engine_brake_db)
+    return octave_power_levels(*cnossos_octave_sound_power(
+        speed, heavy, axles, grade, temperature_c, coefficients, engine_brake_db), bands)
+
+
+def octave_power_levels(rolling_w: np.ndarray, engine_w: np.ndarray, bands: bool = False):
+    """Rolling, engine and total L_WA [dB(A)] of octave-band sound powers (and the bands).
+
+    Parameters
+    ----------
+    rolling_w, engine_w : numpy.ndarray
+        Sound power per octave band 63 Hz – 8 kHz [pW], shape (n, 8), e.g. from
+        :func:`cnossos_octave_sound_power`.
+    bands : bool
+        Also return the total L_W per octave band [dB re 1 pW], shape (n, 8).
+
+    Returns
+    -------
+    rolling, engine, total : numpy.ndarray
+        L_WA = 10·lg Σ_k W_k·10^(A_k/10) [dB(A) re 1 pW] with the octave A-weighting A_k
+        (IEC 61672-1), shape (n,); total is their energetic sum.
+    bands : numpy.ndarray or None
+    """
     weights = to_energy(octave_a_weighting())
-    rolling, propulsion = to_level(rolling_w @ weights), to_level(propulsion_w @ weights)
-    total = energetic_sum(np.stack([rolling, propulsion]), axis=0)
-    return rolling, propulsion, total, to_level(rolling_w + propulsion_w) if bands else None
+    rolling, engine = to_level(rolling_w @ weights), to_level(engine_w @ weights)
+    total = energetic_sum(np.stack([rolling, engine]), axis=0)
+    return rolling, engine, total, to_level(rolling_w + engine_w) if bands else None

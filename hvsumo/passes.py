@@ -12,8 +12,9 @@ steps (:func:`hvsumo.fcd.read_fcd`), never per step in Python. Per chunk, :class
    full-throttle force from SUMO's speed, slope and acceleration
    (:func:`~hvsumo.dynamics.engine_load`); 0 for cars and SUMO-driven trucks;
 4. rolling, engine and total L_WA (and bands) with :func:`~hvsumo.emission.vehicle_levels`
-   (or, with ``[emission] model = "cnossos"``, :func:`~hvsumo.emission.cnossos_vehicle_levels`,
-   whose "engine" is CNOSSOS-EU's propulsion noise);
+   (or, with ``[emission] model = "cnossos"``, what
+   :func:`~hvsumo.emission.cnossos_vehicle_levels` computes, from octave powers that the
+   receivers use too; its "engine" is CNOSSOS-EU's propulsion noise);
 5. writes the trace, interpolates the point sources each vehicle crossed
    (:class:`~hvsumo.pointsources.PointSourceCrossings`), streams them, and accumulates the
    point-source map, the per-vehicle statistics and the reference trucks of the figures.
@@ -37,7 +38,7 @@ from hvsumo.dynamics import AccelerationCoefficients, TruckSpec, engine_load, st
 from hvsumo.emission import (
     band_frequencies,
     cnossos_octave_sound_power,
-    cnossos_vehicle_levels,
+    octave_power_levels,
     octave_sound_power,
     vehicle_levels,
 )
@@ -215,18 +216,16 @@ class RunPasses:
         axles[heavy] = self._axles[truck[heavy]]
         em = self.emission
         slope = grade if em.gradient_correction else 0.0
-        if em.model == "cnossos":
-            rolling, engine, total, bands = cnossos_vehicle_levels(
-                speed, heavy, axles, slope, em.temperature_c, em.coefficients, self.bands,
-                brake_db)
+        if em.model == "cnossos":  # its octave powers serve the levels and the receivers
+            rolling_w, engine_w = cnossos_octave_sound_power(
+                speed, heavy, axles, slope, em.temperature_c, em.coefficients, brake_db)
+            rolling, engine, total, bands = octave_power_levels(rolling_w, engine_w, self.bands)
         else:
             rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, load,
                                                            self.bands, brake_db)
         if self.receivers is not None:
-            rolling_w, engine_w = cnossos_octave_sound_power(
-                speed, heavy, axles, slope, em.temperature_c, em.coefficients, brake_db) \
-                if em.model == "cnossos" else octave_sound_power(speed, heavy, axles, load,
-                                                                 brake_db)
+            if em.model != "cnossos":
+                rolling_w, engine_w = octave_sound_power(speed, heavy, axles, load, brake_db)
             kind = np.array([self._type_index[t] for t in names], np.intp)[type_code]
             self._receivers(step_times, time_s, chainage, south, kind, id_values, rolling_w,
                             engine_w, engine_brake)

@@ -167,12 +167,14 @@ class ReceiverPass:
             # laid out (position, receiver, band): a gather copies whole rows
             self._tables[direction] = np.ascontiguousarray(
                 to_energy(weighting - attenuation).astype(np.float32).transpose(1, 0, 2))
-        n_rec, n_types = len(receivers), len(self.types)
+        n_rec = len(receivers)
         self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
                               **{f"{t}_LAeq_dBA": "float64" for t in self.types}}
         self._times: list[np.ndarray] = []
         self._energy: list[np.ndarray] = []            # (n_rec, steps) per chunk
-        self._levels: tuple[np.ndarray, np.ndarray] | None = None  # the series, once read
+        # what the outputs derive from the sums, computed once after the last chunk
+        self._levels: tuple[np.ndarray, np.ndarray] | None = None
+        self._events: pd.DataFrame | None = None
         self._hours: dict[int, np.ndarray] = {}         # hour → (n_rec, types + engine)
         self._ids: dict[str, int] = {}                  # heavy vehicle → row of the events
         self._event_type: list[int] = []
@@ -181,7 +183,6 @@ class ReceiverPass:
         self._ev = {"energy": np.zeros(shape), "engine": np.zeros(shape),
                     "max": np.zeros(shape), "t_max": np.zeros(shape),
                     "brake": np.zeros(shape, bool)}
-        self._n_types = n_types
 
     def add(self, step_times: np.ndarray, time_s: np.ndarray, chainage_m: np.ndarray,
             south: np.ndarray, vehicle_type: np.ndarray, vehicle_id: np.ndarray,
@@ -211,8 +212,9 @@ class ReceiverPass:
         dict
             The chunk's step series (:attr:`level_columns`), receiver by receiver.
         """
+        self._levels = self._events = None
         steps = np.unique(step_times)
-        n_rec, n_steps, n_types = len(self.receivers), len(steps), self._n_types
+        n_rec, n_steps, n_types = len(self.receivers), len(steps), len(self.types)
         rows = np.flatnonzero(np.isfinite(chainage_m))
         position = np.clip(np.rint(chainage_m[rows] / TABLE_STEP_M).astype(np.intp), 0,
                            len(self.positions) - 1)
@@ -309,7 +311,7 @@ class ReceiverPass:
         """(step times [s], step levels [dB(A)] per receiver (n_rec, steps))."""
         if not self._times:
             return np.zeros(0), np.zeros((len(self.receivers), 0))
-        if self._levels is None or len(self._levels[0]) != sum(map(len, self._times)):
+        if self._levels is None:
             self._times = [np.concatenate(self._times)]        # one piece from here on
             self._energy = [np.concatenate(self._energy, axis=1)]
             self._levels = (self._times[0], self._level(self._energy[0]))
@@ -346,6 +348,12 @@ class ReceiverPass:
         return pd.DataFrame(rows)
 
     def events(self) -> pd.DataFrame:
+        """The heavy-vehicle pass-bys (:meth:`_pass_bys`), computed once after the last chunk."""
+        if self._events is None:
+            self._events = self._pass_bys()
+        return self._events
+
+    def _pass_bys(self) -> pd.DataFrame:
         """The heavy-vehicle pass-bys at every receiver: one row per heavy vehicle and receiver
         it was heard at, with the time of its maximum [s], its ``LAmax_dBA`` (its own highest
         step level) and ``SEL_dBA`` = 10·lg(Σ 10^(L/10)·Δt / 1 s) [dB(A)], its engines' share
@@ -406,7 +414,7 @@ class ReceiverPass:
         times, levels = self._series()
         events = self.events()
         total = sum(self._hours.values()) if self._hours else np.zeros(
-            (len(self.receivers), self._n_types + 1))
+            (len(self.receivers), len(self.types) + 1))
         rows = []
         for k, name in enumerate(self.sites.name):
             m = period_metrics(times, levels[k], self.step_s, self.start_clock_s) \
