@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import math
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -132,11 +133,15 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
 
     with stop_on_signals() as stop:
         started = time.perf_counter()
+        # while SUMO steps, this process imports what the passes and the outputs need
+        warm_up = threading.Thread(target=_import_outputs, args=(scenario, receivers),
+                                   name="hvsumo imports", daemon=True)
+        warm_up.start()
         # libsumo steps in a child process, whose memory (SUMO's FCD writer) is freed before
         # the passes; sumo-gui runs in its own process already (traci)
         stepped = step_sumo(job, stop) if gui else step_in_child(job, stop, sumo_dir)
         sumo_s = time.perf_counter() - started
-        # imported only now: while the child steps, this process holds no pandas, no passes
+        warm_up.join()
         import pyarrow.compute as pc
         import pyarrow.parquet as pq
 
@@ -184,6 +189,22 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
     if partial:
         raise KeyboardInterrupt
     return outputs
+
+
+def _import_outputs(scenario: Scenario, receivers) -> None:
+    """Import the modules of the passes and of the run's outputs (a thread, while SUMO steps
+    in its own process: the imports cost about a second that is then not waited for)."""
+    import pyarrow.parquet  # noqa: F401
+
+    import hvsumo.passes  # noqa: F401  (pandas)
+
+    if scenario.output.figures:
+        import hvsumo.plots  # noqa: F401  (matplotlib)
+    if scenario.output.geopackage or (scenario.output.geopackage is None
+                                      and receivers is not None):
+        import geopandas  # noqa: F401  (imported by hvsumo.gis where used)
+    if receivers is not None:
+        import hvsumo.cortn_estimate  # noqa: F401
 
 
 def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayout, trucks: str,
