@@ -19,6 +19,8 @@ the state it shows, so the controller records SUMO's step index ``round(getTime 
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from hvsumo.braking import DriveCoefficients, drive_step
@@ -166,11 +168,9 @@ class TruckController:
         # the value SUMO has (its maxSpeed caps the speed)
         retell = (np.abs(desired - self._desired) > DESIRED_SPEED_STEP) | (v_next > self._desired)
         self._desired = np.where(retell, desired, self._desired)
-        for vid, v, tell, vmax in zip(ids, v_next.tolist(), retell.tolist(),
-                                      self._desired.tolist(), strict=True):
-            if tell:
-                v_api.setMaxSpeed(vid, vmax)
-            v_api.setSpeed(vid, v)
+        for i in np.flatnonzero(retell).tolist():  # before the command, as a truck's cap
+            v_api.setMaxSpeed(ids[i], float(desired[i]))
+        deque(map(v_api.setSpeed, ids, v_next.tolist()), maxlen=0)  # setSpeed for each truck
         self._command = v_next
         if self.log is not None:
             step = round(self.sim.simulation.getTime() / self.step_s) - 1

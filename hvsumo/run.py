@@ -40,6 +40,12 @@ if TYPE_CHECKING:
 
 #: FCD rows per pass chunk (an eighth of it with bands): bounds the passes' memory.
 PASS_CHUNK_ROWS = 50_000
+#: The passes' glibc mmap threshold [bytes] and how often their heaps' free pages go back to the
+#: OS [chunks] (:mod:`hvsumo.allocator`): the mixed hour's passes took 4.8 s with 1 MiB and a
+#: trim after every chunk, 4.3 s with these, 4.2 s with neither (the fastest of 4 rounds each,
+#: the same FCD), and the day's peak memory stays bounded (README, Performance).
+PASSES_MMAP_THRESHOLD_BYTES = 16 << 20
+TRIM_EVERY_CHUNKS = 8
 #: Truck modes of a run: plugin-driven, or left to SUMO's car-following (speed-limit model).
 TRUCK_MODES = ("plugin", "sumo")
 
@@ -149,7 +155,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         from hvsumo.passes import ControlLogReader, EngineBrakeNoise, RunPasses
         from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter
 
-        return_large_blocks()  # the passes' large blocks back to the OS when freed
+        return_large_blocks(PASSES_MMAP_THRESHOLD_BYTES)  # large blocks back to the OS
         partial = stepped.partial
         try:
             with (TraceWriter(out / spec.trace, metadata) as trace,
@@ -166,7 +172,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
                                        if log_path.exists() else iter(()))
                 chunks = read_fcd(fcd_path, PASS_CHUNK_ROWS // (8 if spec.bands else 1)) \
                     if fcd_path.exists() else ()
-                for chunk in chunks:
+                for k, chunk in enumerate(chunks, 1):
                     # a first stop during the passes ends them here; after a stop of the
                     # stepping they run over what SUMO wrote (a second stop interrupts them)
                     if stop.is_set() and not stepped.partial:
@@ -175,7 +181,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
                     last = round(pc.max(chunk.column("timestep_time")).as_py()
                                  / scenario.step_s)
                     passes.add(chunk, log.until(last))
-                    release_free_memory()  # the chunk's pages, not a heap that grows
+                    if k % TRIM_EVERY_CHUNKS == 0:
+                        release_free_memory()  # the chunks' pages, not a heap that grows
                 if partial:
                     for stream in (trace, sources, receiver_stream):
                         if stream is not None:
