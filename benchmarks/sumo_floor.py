@@ -86,6 +86,11 @@ def main() -> None:
           f"with the traffic), SUMO start to the end of the passes: {run_wall:.1f} s, "
           f"{1e6 * run_wall / rows:.1f} µs per vehicle-step, "
           f"ratio {run_wall / rows / per_sumo:.2f}")
+    stepping = float(np.median([r[1]["wall_sumo_s"] + r[1]["wall_control_s"] for r in rounds]))
+    print(f"of which SUMO's stepping with the truck control alone (the child process, median): "
+          f"{stepping:.1f} s, {1e6 * stepping / rows:.1f} µs per vehicle-step, ratio "
+          f"{stepping / rows / per_sumo:.2f}: what the passes and outputs may add within the "
+          f"target is {2.5 - stepping / rows / per_sumo:.2f}")
     rest = hvsumo_wall - summary["wall_s"]
     print(f"hvsumo's time (round 1): SUMO stepping {summary['wall_sumo_s']:.1f} s, truck control "
           f"{summary['wall_control_s']:.1f} s, passes {summary['wall_passes_s']:.1f} s, "
