@@ -22,6 +22,7 @@ from hvsumo import __version__
 from hvsumo.allocator import release_free_memory, return_large_blocks
 from hvsumo.errors import InputError
 from hvsumo.fcd import fcd_options
+from hvsumo.figure_process import FigureProcess
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.layout import NetworkLayout
@@ -137,7 +138,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         descent_speed=(scenario.heavy_descent_speed_kmh or math.inf) / 3.6,
         duration_s=scenario.duration_s, log_path=log_path, progress=progress, gui=gui)
 
-    with stop_on_signals() as stop:
+    with (stop_on_signals() as stop,
+          FigureProcess(sumo_dir) if spec.figures else contextlib.nullcontext() as figures):
         started = time.perf_counter()
         # while SUMO steps, this process imports what the passes and the outputs need
         warm_up = threading.Thread(target=_import_outputs, args=(scenario, receivers),
@@ -190,7 +192,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         except KeyboardInterrupt:  # a second stop: the streams closed as partial on the way out
             partial = True
         outputs = _write_outputs(out, scenario, net, layout, trucks, metadata, stepped, passes,
-                                 trace, sources, partial, started, sumo_s)
+                                 trace, sources, partial, started, sumo_s, figures)
     for done in (fcd_path, log_path):
         done.unlink(missing_ok=True)
     if partial:
@@ -217,8 +219,10 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayout, trucks: str,
                    metadata: dict[str, str], stepped: Stepped, passes: RunPasses,
                    trace: TraceWriter, sources: TraceWriter, partial: bool, started: float,
-                   sumo_s: float) -> RunResult:
-    """The tables, figures and summary of a run (each written whole, then renamed)."""
+                   sumo_s: float, figures: FigureProcess | None = None) -> RunResult:
+    """The tables, figures and summary of a run (each written whole, then renamed); the run's
+    figures are drawn in *figures* (:class:`~hvsumo.figure_process.FigureProcess`) meanwhile,
+    the receivers' here."""
     spec = scenario.output
     heavy_types = set(scenario.trucks)
     wall = time.perf_counter() - started
@@ -249,6 +253,11 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
         "outputs": {"trace": spec.trace, "point_sources": spec.point_sources,
                     "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv"},
     }
+    drawing = spec.figures and not partial
+    if drawing:  # drawn in the figures' process while the tables are written here
+        profile = scenario_profile(scenario, layout) if reference_trucks else None
+        figures.submit(write_run_figures, out, scenario, profile, reference_trucks, map_df,
+                       metadata, passes.descent_reference)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
     receivers = events = None
@@ -270,12 +279,10 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
 
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, net)
         summary["outputs"]["geopackage"] = "run.gpkg"
-    if spec.figures and not partial:
-        summary["figures"] = write_run_figures(out, scenario, layout, reference_trucks, map_df,
-                                               metadata, passes.descent_reference)
-        if receivers is not None:
-            summary["figures"] += write_receiver_figures(out, scenario, receivers, events,
-                                                         metadata)
+    if drawing:
+        written = write_receiver_figures(out, scenario, receivers, events, metadata) \
+            if receivers is not None else []
+        summary["figures"] = figures.result() + written
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
 
@@ -337,11 +344,12 @@ def write_receiver_figures(out: Path, scenario: Scenario, receivers: pd.DataFram
     return [p.name for p in written]
 
 
-def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
+def write_run_figures(out: Path, scenario: Scenario, profile: GradeProfile | None,
                       reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame,
                       metadata: dict[str, str], descent: pd.DataFrame | None = None) -> list:
     """The paper's Figures 1-3 from the run, and the point-source map of the stream (each PNG
-    carrying the run's *metadata*)."""
+    carrying the run's *metadata*); *profile* is the scenario's grade profile (the analytic
+    climbs of Figure 2)."""
     from hvsumo import plots
 
     written = []
@@ -350,7 +358,6 @@ def write_run_figures(out: Path, scenario: Scenario, layout: NetworkLayout,
     written.append(plots.figure_levels_vs_speed(out / "fig1_levels_vs_speed.png", axles,
                                                 metadata=metadata))
     if reference_trucks:
-        profile = scenario_profile(scenario, layout)
         specs = [scenario.trucks[type_id] for type_id in reference_trucks]
         v0 = [min(df.speed_kmh.iloc[0] if len(df) else spec.max_speed_kmh, 200) / 3.6
               for spec, df in zip(specs, reference_trucks.values(), strict=True)]

@@ -18,7 +18,6 @@ also after a stop.
 from __future__ import annotations
 
 import contextlib
-import os
 import pickle
 import signal
 import subprocess
@@ -29,14 +28,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from hvsumo.errors import InputError, SimulationError
+from hvsumo.processes import die_with_parent, start_child, write_pickle
 
 #: Rows of the controller's log per Parquet row group (its memory while SUMO steps).
 CONTROL_LOG_FLUSH_ROWS = 50_000
 #: How often the parent looks at its stop flag while the child steps [s].
 POLL_S = 0.05
-#: The child's command: SIGINT ignored before anything is imported, then :func:`main`.
-CHILD_CODE = ("import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
-              "from hvsumo.stepping import main; main()")
+#: The child's code (:func:`hvsumo.processes.start_child`).
+CHILD_CODE = "from hvsumo.stepping import main; main()"
 
 
 @dataclass(frozen=True)
@@ -153,11 +152,7 @@ def step_in_child(job: StepJob, stop: threading.Event, work_dir: Path) -> Steppe
     job_path, result_path = work_dir / "step_job.pickle", work_dir / "step_result.pickle"
     result_path.unlink(missing_ok=True)
     job_path.write_bytes(pickle.dumps(job))
-    package_root = str(Path(__file__).resolve().parents[1])
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        p for p in (package_root, os.environ.get("PYTHONPATH")) if p)}
-    child = subprocess.Popen([sys.executable, "-c", CHILD_CODE, str(job_path),
-                              str(result_path)], env=env)
+    child = start_child(CHILD_CODE, str(job_path), str(result_path))
     forwarded = 0
     try:
         while True:
@@ -189,16 +184,6 @@ def step_in_child(job: StepJob, stop: threading.Event, work_dir: Path) -> Steppe
         error_type, SimulationError)(*args)
 
 
-def _die_with_parent() -> None:
-    """Ask Linux for SIGTERM when the parent dies (a stop, at the next step boundary)."""
-    if not sys.platform.startswith("linux"):
-        return
-    import ctypes
-
-    with contextlib.suppress(Exception):
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-
-
 def main(argv: list[str] | None = None) -> None:
     """The child: step the pickled job at argv[0], write ("stepped", Stepped) or
     ("error", (type name, args)) to argv[1]."""
@@ -207,7 +192,7 @@ def main(argv: list[str] | None = None) -> None:
 
     return_large_blocks()  # SUMO's FCD writer frees buffers of MiBs: back to the OS
     job_path, result_path = (Path(a) for a in (argv or sys.argv[1:]))
-    _die_with_parent()
+    die_with_parent()
     job = pickle.loads(job_path.read_bytes())
     try:
         with stop_on_signals(signals=(signal.SIGTERM,)) as stop:
@@ -220,6 +205,4 @@ def main(argv: list[str] | None = None) -> None:
         from hvsumo.errors import describe
 
         result = ("error", ("SimulationError", (f"SUMO's stepping failed: {describe(err)}",)))
-    tmp = result_path.with_name(result_path.name + ".tmp")  # the parent sees it whole or not
-    tmp.write_bytes(pickle.dumps(result))
-    os.replace(tmp, result_path)
+    write_pickle(result_path, result)  # the parent sees it whole or not

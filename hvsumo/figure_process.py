@@ -1,0 +1,94 @@
+"""A process of its own that draws a run's figures while the run writes its other outputs.
+
+Drawing the paper's figures and the point-source map takes about a second of matplotlib, which
+the run's own process would otherwise spend after its tables. :class:`FigureProcess` starts a
+child (:func:`hvsumo.processes.start_child`) as the run starts, which imports matplotlib and
+pandas while SUMO steps; after the passes the run hands it the figures' data (plain tables, the
+scenario, the grade profile) through a pipe and meanwhile writes its tables, receivers and
+GeoPackage. A run that draws no figures (a stop) closes the pipe and the child ends.
+"""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+from hvsumo.errors import InputError, describe
+from hvsumo.processes import die_with_parent, start_child, write_pickle
+
+#: The child's code.
+CHILD_CODE = "from hvsumo.figure_process import main; main()"
+
+
+class FigureProcess:
+    """The figure child of a run; *work_dir* holds its result file. A context manager (its exit
+    ends the child, dropping what was not drawn)."""
+
+    def __init__(self, work_dir: Path):
+        work_dir.mkdir(parents=True, exist_ok=True)
+        self._result = work_dir / "figures_result.pickle"
+        self._result.unlink(missing_ok=True)
+        self._child = start_child(CHILD_CODE, str(self._result), stdin=subprocess.PIPE)
+
+    def submit(self, draw, *args) -> None:
+        """Have the child run ``draw(*args)`` (a module-level function, picklable arguments)."""
+        self._child.stdin.write(pickle.dumps((draw, args)))
+        self._child.stdin.close()
+
+    def result(self):
+        """What ``draw`` returned, once the child has drawn.
+
+        Raises
+        ------
+        InputError
+            As ``draw`` raised it (a table without the columns a figure needs).
+        RuntimeError
+            If drawing failed otherwise, or the child ended without a result.
+        """
+        self._child.wait()
+        if not self._result.exists():
+            raise RuntimeError(f"the figures' process ended with exit status "
+                               f"{self._child.returncode} and no figures")
+        kind, value = pickle.loads(self._result.read_bytes())
+        self._result.unlink()
+        if kind == "drawn":
+            return value
+        error_type, args = value
+        raise (InputError if error_type == "InputError" else RuntimeError)(*args)
+
+    def close(self) -> None:
+        if not self._child.stdin.closed:
+            self._child.stdin.close()  # no figures: the child ends after its imports
+        try:
+            self._child.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self._child.kill()
+            self._child.wait()
+        self._result.unlink(missing_ok=True)
+
+    def __enter__(self) -> FigureProcess:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def main() -> None:
+    """The child: import the figures' modules, read ``(draw, args)`` from stdin, write
+    ("drawn", value) or ("error", (type name, args)) to the result file argv[1]."""
+    die_with_parent()
+    import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
+
+    job = sys.stdin.buffer.read()
+    if not job:  # the run draws no figures
+        return
+    draw, args = pickle.loads(job)
+    try:
+        result = ("drawn", draw(*args))
+    except InputError as err:
+        result = ("error", ("InputError", (err.detail, err.source)))
+    except Exception as err:
+        result = ("error", ("RuntimeError", (f"drawing the figures failed: {describe(err)}",)))
+    write_pickle(Path(sys.argv[1]), result)
