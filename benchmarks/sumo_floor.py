@@ -91,7 +91,7 @@ def main() -> None:
           f"{stepping:.1f} s, {1e6 * stepping / rows:.1f} µs per vehicle-step, ratio "
           f"{stepping / rows / per_sumo:.2f}: what the passes and outputs may add within the "
           f"target is {2.5 - stepping / rows / per_sumo:.2f}")
-    rest = hvsumo_wall - summary["wall_s"]
+    rest = rounds[0][0] - summary["wall_s"]
     print(f"hvsumo's time (round 1): SUMO stepping {summary['wall_sumo_s']:.1f} s, truck control "
           f"{summary['wall_control_s']:.1f} s, passes {summary['wall_passes_s']:.1f} s, "
           f"start-up, network and outputs (figures) {rest:.1f} s")
