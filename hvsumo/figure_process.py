@@ -58,6 +58,11 @@ class FigureProcess:
         error_type, args = value
         raise (InputError if error_type == "InputError" else RuntimeError)(*args)
 
+    @property
+    def returncode(self) -> int | None:
+        """The child's exit status, None while it runs."""
+        return self._child.poll()
+
     def close(self) -> None:
         if not self._child.stdin.closed:
             self._child.stdin.close()  # no figures: the child ends after its imports
