@@ -30,7 +30,7 @@ from hvsumo.network import network_for_profile
 from hvsumo.profile import GradeProfile, noise_profiles
 from hvsumo.scenario import Scenario
 from hvsumo.simulation import sumo_command, write_demand
-from hvsumo.stepping import StepJob, Stepped, step_in_child, step_sumo
+from hvsumo.stepping import StepChild, StepJob, Stepped, step_sumo
 from hvsumo.sumo_install import sumo_version
 
 if TYPE_CHECKING:
@@ -111,6 +111,14 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         raise InputError(f"--trucks: expected one of {', '.join(TRUCK_MODES)}, got {trucks!r}")
     out = Path(out_dir)
     check_writable(out)
+    # SUMO's stepping process starts now: its imports while this one prepares the run
+    with contextlib.nullcontext() if gui else StepChild(out / "sumo") as step_child:
+        return _run(scenario, out, trucks, gui, progress, cache_dir, step_child)
+
+
+def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool | None,
+         cache_dir: Path | None, step_child: StepChild | None) -> RunResult:
+    """:func:`run_scenario` once its stepping process has started (None for the GUI)."""
     net = resolve_network(scenario, cache_dir)
     layout = NetworkLayout.from_net(net)
     sumo_dir = out / "sumo"
@@ -147,7 +155,7 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         warm_up.start()
         # libsumo steps in a child process, whose memory (SUMO's FCD writer) is freed before
         # the passes; sumo-gui runs in its own process already (traci)
-        stepped = step_sumo(job, stop) if gui else step_in_child(job, stop, sumo_dir)
+        stepped = step_sumo(job, stop) if gui else step_child.run(job, stop)
         sumo_s = time.perf_counter() - started
         warm_up.join()
         import pyarrow.compute as pc

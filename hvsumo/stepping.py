@@ -3,7 +3,7 @@
 SUMO steps with its native Parquet FCD output on while :class:`~hvsumo.control.TruckController`
 commands the plugin trucks and logs their flags. With libsumo, SUMO runs inside the process that
 imports it, and its Parquet FCD writer holds up to two of its row groups of 2^20 rows (about
-300 MB on a busy road); :func:`step_in_child` therefore steps in a child process (``python -c``,
+300 MB on a busy road); :class:`StepChild` therefore steps in a child process (``python -c``,
 which imports numpy, pyarrow and libsumo, not pandas), so that all of SUMO's memory goes back to
 the operating system when the child exits, before the passes read the FCD back. The GUI runs
 sumo-gui in its own process already (traci): :func:`step_sumo` steps it from this process.
@@ -136,64 +136,101 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
     return Stepped(steps, collisions, teleports, partial, control_s, left)
 
 
-def step_in_child(job: StepJob, stop: threading.Event, work_dir: Path) -> Stepped:
-    """:func:`step_sumo` in a child process; *work_dir* holds the job and result files.
+class StepChild:
+    """A child process for :func:`step_sumo`, started ahead of its job: it imports numpy,
+    pyarrow and libsumo (about half a second) while the run builds its network, demand and
+    receivers; *work_dir* holds its result file. A context manager (its exit ends a child that
+    got no job: the run was refused before SUMO started)."""
 
-    The parent waits, forwarding a stop (*stop* set, or a KeyboardInterrupt while waiting) to
-    the child as SIGTERM. The child's InputError and SimulationError are raised here as they
-    were raised there.
+    def __init__(self, work_dir: Path):
+        work_dir.mkdir(parents=True, exist_ok=True)
+        self._result = work_dir / "step_result.pickle"
+        self._result.unlink(missing_ok=True)
+        self._child = start_child(CHILD_CODE, str(self._result), stdin=subprocess.PIPE)
 
-    Raises
-    ------
-    SimulationError
-        If the child ended without a result (killed, out of memory, crashed).
-    """
-    work_dir.mkdir(parents=True, exist_ok=True)
-    job_path, result_path = work_dir / "step_job.pickle", work_dir / "step_result.pickle"
-    result_path.unlink(missing_ok=True)
-    job_path.write_bytes(pickle.dumps(job))
-    child = start_child(CHILD_CODE, str(job_path), str(result_path))
-    forwarded = 0
-    try:
-        while True:
-            try:
-                child.wait(timeout=POLL_S)
-                break
-            except subprocess.TimeoutExpired:
-                if stop.is_set() and not forwarded:
-                    child.send_signal(signal.SIGTERM)
-                    forwarded = 1
-            except KeyboardInterrupt:  # a second stop: the child's stepping ends at once
-                if forwarded < 2:
-                    child.send_signal(signal.SIGTERM)
-                    forwarded = 2
-    finally:
-        if child.poll() is None:  # an exception of our own: do not leave SUMO running
-            child.kill()
-            child.wait()
-        job_path.unlink(missing_ok=True)
-    if not result_path.exists():
-        raise SimulationError(f"SUMO's stepping process ended with exit status "
-                              f"{child.returncode} and no result (killed, or out of memory?)")
-    kind, value = pickle.loads(result_path.read_bytes())
-    result_path.unlink()
-    if kind == "stepped":
-        return value
-    error_type, args = value
-    raise {"InputError": InputError, "SimulationError": SimulationError}.get(
-        error_type, SimulationError)(*args)
+    def run(self, job: StepJob, stop: threading.Event) -> Stepped:
+        """:func:`step_sumo` of *job* in the child.
+
+        The parent waits, forwarding a stop (*stop* set, or a KeyboardInterrupt while waiting)
+        to the child as SIGTERM. The child's InputError and SimulationError are raised here as
+        they were raised there.
+
+        Raises
+        ------
+        SimulationError
+            If the child ended without a result (killed, out of memory, crashed).
+        """
+        child = self._child
+        with contextlib.suppress(BrokenPipeError):  # a child that died: no result, below
+            child.stdin.write(pickle.dumps(job))
+        with contextlib.suppress(BrokenPipeError):
+            child.stdin.close()
+        forwarded = 0
+        try:
+            while True:
+                try:
+                    child.wait(timeout=POLL_S)
+                    break
+                except subprocess.TimeoutExpired:
+                    if stop.is_set() and not forwarded:
+                        child.send_signal(signal.SIGTERM)
+                        forwarded = 1
+                except KeyboardInterrupt:  # a second stop: the child's stepping ends at once
+                    if forwarded < 2:
+                        child.send_signal(signal.SIGTERM)
+                        forwarded = 2
+        finally:
+            if child.poll() is None:  # an exception of our own: do not leave SUMO running
+                child.kill()
+                child.wait()
+        if not self._result.exists():
+            raise SimulationError(f"SUMO's stepping process ended with exit status "
+                                  f"{child.returncode} and no result (killed, or out of "
+                                  "memory?)")
+        kind, value = pickle.loads(self._result.read_bytes())
+        self._result.unlink()
+        if kind == "stepped":
+            return value
+        error_type, args = value
+        raise {"InputError": InputError, "SimulationError": SimulationError}.get(
+            error_type, SimulationError)(*args)
+
+    def close(self) -> None:
+        if not self._child.stdin.closed:
+            with contextlib.suppress(BrokenPipeError):
+                self._child.stdin.close()  # no job: the child ends after its imports
+        try:
+            self._child.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self._child.kill()
+            self._child.wait()
+
+    def __enter__(self) -> StepChild:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def main(argv: list[str] | None = None) -> None:
-    """The child: step the pickled job at argv[0], write ("stepped", Stepped) or
-    ("error", (type name, args)) to argv[1]."""
+    """The child: import what stepping needs, read the pickled job from stdin (nothing: the
+    run was refused, end), step it, write ("stepped", Stepped) or ("error", (type name, args))
+    to the result file argv[0]."""
     from hvsumo.allocator import return_large_blocks
     from hvsumo.interrupts import stop_on_signals
 
     return_large_blocks()  # SUMO's FCD writer frees buffers of MiBs: back to the OS
-    job_path, result_path = (Path(a) for a in (argv or sys.argv[1:]))
+    result_path = Path((argv or sys.argv[1:])[0])
     die_with_parent()
-    job = pickle.loads(job_path.read_bytes())
+    import libsumo  # noqa: F401  (while the run prepares its job)
+
+    import hvsumo.control  # noqa: F401  (numpy, pyarrow)
+    import hvsumo.simulation  # noqa: F401
+
+    data = sys.stdin.buffer.read()
+    if not data:
+        return
+    job = pickle.loads(data)
     try:
         with stop_on_signals(signals=(signal.SIGTERM,)) as stop:
             result = ("stepped", step_sumo(job, stop))
