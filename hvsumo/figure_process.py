@@ -15,8 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from hvsumo.errors import InputError, describe
-from hvsumo.processes import die_with_parent, start_child, write_pickle
+from hvsumo.processes import die_with_parent, end_child, read_result, start_child, write_result
 
 #: The child's code.
 CHILD_CODE = "from hvsumo.figure_process import main; main()"
@@ -44,19 +43,11 @@ class FigureProcess:
         ------
         InputError
             As ``draw`` raised it (a table without the columns a figure needs).
-        RuntimeError
+        SimulationError
             If drawing failed otherwise, or the child ended without a result.
         """
         self._child.wait()
-        if not self._result.exists():
-            raise RuntimeError(f"the figures' process ended with exit status "
-                               f"{self._child.returncode} and no figures")
-        kind, value = pickle.loads(self._result.read_bytes())
-        self._result.unlink()
-        if kind == "drawn":
-            return value
-        error_type, args = value
-        raise (InputError if error_type == "InputError" else RuntimeError)(*args)
+        return read_result(self._result, self._child, "the figures' process")
 
     @property
     def returncode(self) -> int | None:
@@ -64,13 +55,7 @@ class FigureProcess:
         return self._child.poll()
 
     def close(self) -> None:
-        if not self._child.stdin.closed:
-            self._child.stdin.close()  # no figures: the child ends after its imports
-        try:
-            self._child.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            self._child.kill()
-            self._child.wait()
+        end_child(self._child)  # no figures: the child ends after its imports
         self._result.unlink(missing_ok=True)
 
     def __enter__(self) -> FigureProcess:
@@ -81,8 +66,9 @@ class FigureProcess:
 
 
 def main() -> None:
-    """The child: import the figures' modules, read ``(draw, args)`` from stdin, write
-    ("drawn", value) or ("error", (type name, args)) to the result file argv[1]."""
+    """The child: import the figures' modules, read ``(draw, args)`` from stdin, and write what
+    ``draw`` returned or its error to the result file argv[1]
+    (:func:`~hvsumo.processes.write_result`)."""
     die_with_parent()
     import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
 
@@ -90,10 +76,4 @@ def main() -> None:
     if not job:  # the run draws no figures
         return
     draw, args = pickle.loads(job)
-    try:
-        result = ("drawn", draw(*args))
-    except InputError as err:
-        result = ("error", ("InputError", (err.detail, err.source)))
-    except Exception as err:
-        result = ("error", ("RuntimeError", (f"drawing the figures failed: {describe(err)}",)))
-    write_pickle(Path(sys.argv[1]), result)
+    write_result(Path(sys.argv[1]), lambda: draw(*args))

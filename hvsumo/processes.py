@@ -4,8 +4,9 @@ A child is ``python -c`` with this package importable (``PYTHONPATH``), not a
 ``multiprocessing`` worker: spawning one of those imports the caller's main module again, which
 breaks a user's script without an ``if __name__ == "__main__"`` guard. A child ignores SIGINT (a
 terminal's Ctrl-C reaches the whole process group: the run decides what a stop means) and gets
-SIGTERM when its parent dies. Its job and its result travel as pickle files, each written whole
-(renamed into place), so a child that dies leaves no result rather than half of one.
+SIGTERM when its parent dies. Its job comes through its stdin (pickled), and its result goes to
+a pickle file written whole (renamed into place), so a child that dies leaves no result rather
+than half of one.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import signal
 import subprocess
 import sys
 from pathlib import Path
+
+from hvsumo.errors import InputError, SimulationError, describe
 
 #: What every child runs first: SIGINT ignored before anything is imported.
 IGNORE_SIGINT = "import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
@@ -42,8 +45,55 @@ def die_with_parent() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
-def write_pickle(path: Path, value) -> None:
-    """Pickle *value* to *path* whole: written beside it, then renamed."""
+def end_child(child: subprocess.Popen, timeout_s: float = 30.0) -> None:
+    """Close *child*'s stdin (a child still waiting for its job then ends after its imports),
+    wait for it, and kill it after *timeout_s* [s]."""
+    if child.stdin is not None and not child.stdin.closed:
+        with contextlib.suppress(BrokenPipeError):
+            child.stdin.close()
+    try:
+        child.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        child.wait()
+
+
+def write_result(path: Path, run) -> None:
+    """(In a child.) ``run()`` and its outcome to *path*, whole (written beside it, renamed):
+    ("ok", value), or ("error", (type name, args)) of an InputError (its detail and source),
+    a SimulationError, or anything else as one line."""
+    try:
+        result = ("ok", run())
+    except InputError as err:
+        result = ("error", ("InputError", (err.detail, err.source)))
+    except SimulationError as err:
+        result = ("error", ("SimulationError", err.args))
+    except Exception as err:
+        result = ("error", ("RuntimeError", (describe(err),)))
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(pickle.dumps(value))
+    tmp.write_bytes(pickle.dumps(result))
     os.replace(tmp, path)
+
+
+def read_result(path: Path, child: subprocess.Popen, what: str):
+    """What an ended *child* wrote with :func:`write_result` to *path*: the value, or its
+    error raised here (an InputError or SimulationError as itself, anything else as a
+    SimulationError naming *what*: one line at the command line).
+
+    Raises
+    ------
+    SimulationError
+        If the child wrote no result (killed, out of memory, crashed).
+    """
+    if not path.exists():
+        raise SimulationError(f"{what} ended with exit status {child.returncode} and no "
+                              "result (killed, or out of memory?)")
+    kind, value = pickle.loads(path.read_bytes())
+    path.unlink()
+    if kind == "ok":
+        return value
+    error_type, args = value
+    if error_type == "InputError":
+        raise InputError(*args)
+    raise SimulationError(*args) if error_type == "SimulationError" else \
+        SimulationError(f"{what} failed: {args[0]}")

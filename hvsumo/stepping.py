@@ -27,8 +27,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from hvsumo.errors import InputError, SimulationError
-from hvsumo.processes import die_with_parent, start_child, write_pickle
+from hvsumo.errors import InputError
+from hvsumo.processes import die_with_parent, end_child, read_result, start_child, write_result
 
 #: Rows of the controller's log per Parquet row group (its memory while SUMO steps).
 CONTROL_LOG_FLUSH_ROWS = 50_000
@@ -183,27 +183,10 @@ class StepChild:
             if child.poll() is None:  # an exception of our own: do not leave SUMO running
                 child.kill()
                 child.wait()
-        if not self._result.exists():
-            raise SimulationError(f"SUMO's stepping process ended with exit status "
-                                  f"{child.returncode} and no result (killed, or out of "
-                                  "memory?)")
-        kind, value = pickle.loads(self._result.read_bytes())
-        self._result.unlink()
-        if kind == "stepped":
-            return value
-        error_type, args = value
-        raise {"InputError": InputError, "SimulationError": SimulationError}.get(
-            error_type, SimulationError)(*args)
+        return read_result(self._result, child, "SUMO's stepping process")
 
     def close(self) -> None:
-        if not self._child.stdin.closed:
-            with contextlib.suppress(BrokenPipeError):
-                self._child.stdin.close()  # no job: the child ends after its imports
-        try:
-            self._child.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            self._child.kill()
-            self._child.wait()
+        end_child(self._child)  # no job: the child ends after its imports
 
     def __enter__(self) -> StepChild:
         return self
@@ -214,8 +197,8 @@ class StepChild:
 
 def main(argv: list[str] | None = None) -> None:
     """The child: import what stepping needs, read the pickled job from stdin (nothing: the
-    run was refused, end), step it, write ("stepped", Stepped) or ("error", (type name, args))
-    to the result file argv[0]."""
+    run was refused, end), step it, and write its Stepped or its error to the result file
+    argv[0] (:func:`~hvsumo.processes.write_result`)."""
     from hvsumo.allocator import return_large_blocks
     from hvsumo.interrupts import stop_on_signals
 
@@ -231,15 +214,9 @@ def main(argv: list[str] | None = None) -> None:
     if not data:
         return
     job = pickle.loads(data)
-    try:
-        with stop_on_signals(signals=(signal.SIGTERM,)) as stop:
-            result = ("stepped", step_sumo(job, stop))
-    except InputError as err:
-        result = ("error", ("InputError", (err.detail, err.source)))
-    except SimulationError as err:
-        result = ("error", ("SimulationError", err.args))
-    except Exception as err:  # anything else: its one line, as SUMO's refusal
-        from hvsumo.errors import describe
 
-        result = ("error", ("SimulationError", (f"SUMO's stepping failed: {describe(err)}",)))
-    write_pickle(result_path, result)  # the parent sees it whole or not
+    def step() -> Stepped:
+        with stop_on_signals(signals=(signal.SIGTERM,)) as stop:
+            return step_sumo(job, stop)
+
+    write_result(result_path, step)  # the parent sees it whole or not
