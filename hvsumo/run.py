@@ -215,7 +215,7 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 
     import hvsumo.passes  # noqa: F401  (pandas)
 
-    if scenario.output.figures:
+    if scenario.output.figures and receivers is not None:  # the receivers' figures, here
         import hvsumo.plots  # noqa: F401  (matplotlib)
     if scenario.output.geopackage or (scenario.output.geopackage is None
                                       and receivers is not None):
@@ -262,8 +262,9 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
                     "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv"},
     }
     drawing = spec.figures and not partial
+    profile = scenario_profile(scenario, layout) \
+        if passes.receivers is not None or (drawing and reference_trucks) else None
     if drawing:  # drawn in the figures' process while the tables are written here
-        profile = scenario_profile(scenario, layout) if reference_trucks else None
         figures.submit(write_run_figures, out, scenario, profile, reference_trucks, map_df,
                        metadata, passes.descent_reference)
     write_table(out / "vehicles.csv", vehicles, metadata)
@@ -273,8 +274,7 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
         from hvsumo.cortn_estimate import cortn_at_receivers
 
         receivers = passes.receivers.metrics().merge(cortn_at_receivers(
-            scenario, layout, scenario_profile(scenario, layout), passes.receivers.sites),
-            on="name")
+            scenario, layout, profile, passes.receivers.sites), on="name")
         events = passes.receivers.events()
         write_table(out / "receivers.csv", receivers, metadata)
         write_table(out / "receiver_hours.csv", passes.receivers.hours(), metadata)
