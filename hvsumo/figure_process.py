@@ -5,7 +5,8 @@ the run's own process would otherwise spend after its tables. :class:`FigureProc
 child (:func:`hvsumo.processes.start_child`) as the run starts, which imports matplotlib and
 pandas while SUMO steps; after the passes the run hands it the figures' data (plain tables, the
 scenario, the grade profile) through a pipe and meanwhile writes its tables, receivers and
-GeoPackage. A run that draws no figures (a stop) closes the pipe and the child ends.
+GeoPackage; Figure 1, which needs nothing of the run, is drawn while SUMO steps. A run that
+draws no figures (a stop) closes the pipe and the child ends.
 """
 
 from __future__ import annotations
@@ -32,12 +33,14 @@ class FigureProcess:
         self._child = start_child(CHILD_CODE, str(self._result), stdin=subprocess.PIPE)
 
     def submit(self, draw, *args) -> None:
-        """Have the child run ``draw(*args)`` (a module-level function, picklable arguments)."""
+        """Have the child run ``draw(*args)`` (a module-level function, picklable arguments)
+        after the jobs submitted before."""
         self._child.stdin.write(pickle.dumps((draw, args)))
-        self._child.stdin.close()
+        self._child.stdin.flush()
 
-    def result(self):
-        """What ``draw`` returned, once the child has drawn.
+    def result(self) -> list:
+        """What each ``draw`` returned, in the order submitted, once the child has drawn them
+        all (no more jobs after this).
 
         Raises
         ------
@@ -46,6 +49,7 @@ class FigureProcess:
         SimulationError
             If drawing failed otherwise, or the child ended without a result.
         """
+        self._child.stdin.close()
         self._child.wait()
         return read_result(self._result, self._child, "the figures' process")
 
@@ -66,14 +70,19 @@ class FigureProcess:
 
 
 def main() -> None:
-    """The child: import the figures' modules, read ``(draw, args)`` from stdin, and write what
-    ``draw`` returned or its error to the result file argv[1]
-    (:func:`~hvsumo.processes.write_result`)."""
+    """The child: import the figures' modules, run each ``(draw, args)`` read from stdin as it
+    comes, and at the end of its input write the list of what they returned, or the first
+    error, to the result file argv[1] (:func:`~hvsumo.processes.write_result`)."""
     die_with_parent()
     import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
 
-    job = sys.stdin.buffer.read()
-    if not job:  # the run draws no figures
-        return
-    draw, args = pickle.loads(job)
-    write_result(Path(sys.argv[1]), lambda: draw(*args))
+    def draw_all() -> list:
+        drawn = []
+        while True:
+            try:
+                draw, args = pickle.load(sys.stdin.buffer)
+            except EOFError:
+                return drawn
+            drawn.append(draw(*args))
+
+    write_result(Path(sys.argv[1]), draw_all)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import math
+import os
 import threading
 import time
 from dataclasses import dataclass
@@ -41,6 +42,8 @@ if TYPE_CHECKING:
 
 #: FCD rows per pass chunk (an eighth of it with bands): bounds the passes' memory.
 PASS_CHUNK_ROWS = 50_000
+#: Figure 1's file name (drawn while SUMO steps, into ``sumo/``, then moved beside the rest).
+FIGURE_1 = "fig1_levels_vs_speed.png"
 #: The passes' glibc mmap threshold [bytes] and how often their heaps' free pages go back to the
 #: OS [chunks] (:mod:`hvsumo.allocator`): the mixed hour's passes took 4.8 s with 1 MiB and a
 #: trim after every chunk, 4.3 s with these, 4.2 s with neither (the fastest of 4 rounds each,
@@ -148,6 +151,8 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
 
     with (stop_on_signals() as stop,
           FigureProcess(sumo_dir) if spec.figures else contextlib.nullcontext() as figures):
+        if figures is not None:  # Figure 1 needs nothing of the run: drawn while SUMO steps
+            figures.submit(draw_figure_1, sumo_dir / FIGURE_1, scenario, metadata)
         started = time.perf_counter()
         # while SUMO steps, this process imports what the passes and the outputs need
         warm_up = threading.Thread(target=_import_outputs, args=(scenario, receivers),
@@ -201,7 +206,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
             partial = True
         outputs = _write_outputs(out, scenario, net, layout, trucks, metadata, stepped, passes,
                                  trace, sources, partial, started, sumo_s, figures)
-    for done in (fcd_path, log_path):
+    for done in (fcd_path, log_path, sumo_dir / FIGURE_1):  # Figure 1 is left after a stop
         done.unlink(missing_ok=True)
     if partial:
         raise KeyboardInterrupt
@@ -266,7 +271,7 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
         if passes.receivers is not None or (drawing and reference_trucks) else None
     if drawing:  # drawn in the figures' process while the tables are written here
         figures.submit(write_run_figures, out, scenario, profile, reference_trucks, map_df,
-                       metadata, passes.descent_reference)
+                       metadata, passes.descent_reference, out / "sumo" / FIGURE_1)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
     receivers = events = None
@@ -290,7 +295,7 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
     if drawing:
         written = write_receiver_figures(out, scenario, receivers, events, metadata) \
             if receivers is not None else []
-        summary["figures"] = figures.result() + written
+        summary["figures"] = figures.result()[-1] + written  # [Figure 1's path, the run's]
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
 
@@ -352,19 +357,31 @@ def write_receiver_figures(out: Path, scenario: Scenario, receivers: pd.DataFram
     return [p.name for p in written]
 
 
-def write_run_figures(out: Path, scenario: Scenario, profile: GradeProfile | None,
-                      reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame,
-                      metadata: dict[str, str], descent: pd.DataFrame | None = None) -> list:
-    """The paper's Figures 1-3 from the run, and the point-source map of the stream (each PNG
-    carrying the run's *metadata*); *profile* is the scenario's grade profile (the analytic
-    climbs of Figure 2)."""
+def draw_figure_1(path: Path, scenario: Scenario, metadata: dict[str, str]) -> Path:
+    """The paper's Figure 1 (levels against speed) for the scenario's first truck type's axles
+    (9 without trucks)."""
     from hvsumo import plots
 
-    written = []
     first_type = next(iter(scenario.trucks), None)
     axles = scenario.trucks[first_type].axles if first_type else 9
-    written.append(plots.figure_levels_vs_speed(out / "fig1_levels_vs_speed.png", axles,
-                                                metadata=metadata))
+    return plots.figure_levels_vs_speed(path, axles, metadata=metadata)
+
+
+def write_run_figures(out: Path, scenario: Scenario, profile: GradeProfile | None,
+                      reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame,
+                      metadata: dict[str, str], descent: pd.DataFrame | None = None,
+                      figure_1: Path | None = None) -> list:
+    """The paper's Figures 1-3 from the run, and the point-source map of the stream (each PNG
+    carrying the run's *metadata*); *profile* is the scenario's grade profile (the analytic
+    climbs of Figure 2); *figure_1*, if given, is Figure 1 drawn already
+    (:func:`draw_figure_1`), moved into *out*."""
+    from hvsumo import plots
+
+    written = [out / FIGURE_1]
+    if figure_1 is None:
+        draw_figure_1(out / FIGURE_1, scenario, metadata)
+    else:
+        os.replace(figure_1, out / FIGURE_1)
     if reference_trucks:
         specs = [scenario.trucks[type_id] for type_id in reference_trucks]
         v0 = [min(df.speed_kmh.iloc[0] if len(df) else spec.max_speed_kmh, 200) / 3.6

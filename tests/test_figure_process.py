@@ -13,8 +13,10 @@ from hvsumo.figure_process import FigureProcess
 def test_it_draws_in_its_own_process_and_returns_what_the_figure_returned(tmp_path):
     with FigureProcess(tmp_path / "work") as figures:
         figures.submit(plots.figure_levels_vs_speed, tmp_path / "fig1.png", 9)
-        path = figures.result()
-    assert path == tmp_path / "fig1.png" and path.stat().st_size > 0
+        figures.submit(plots.figure_levels_vs_speed, tmp_path / "fig1_6.png", 6)
+        paths = figures.result()  # each job's return value, in the order submitted
+    assert paths == [tmp_path / "fig1.png", tmp_path / "fig1_6.png"]
+    assert all(p.stat().st_size > 0 for p in paths)
     assert not list((tmp_path / "work").iterdir())  # its result file is gone
 
 
