@@ -44,6 +44,8 @@ if TYPE_CHECKING:
 PASS_CHUNK_ROWS = 50_000
 #: Figure 1's file name (drawn while SUMO steps, into ``sumo/``, then moved beside the rest).
 FIGURE_1 = "fig1_levels_vs_speed.png"
+#: SUMO's FCD and the controller's log, in ``sumo/`` while the run reads them.
+FCD_FILE, CONTROL_LOG_FILE = "fcd.parquet", "control.parquet"
 #: The passes' glibc mmap threshold [bytes] and how often their heaps' free pages go back to the
 #: OS [chunks] (:mod:`hvsumo.allocator`): the mixed hour's passes took 4.8 s with 1 MiB and a
 #: trim after every chunk, 4.3 s with these, 4.2 s with neither (the fastest of 4 rounds each,
@@ -114,9 +116,13 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         raise InputError(f"--trucks: expected one of {', '.join(TRUCK_MODES)}, got {trucks!r}")
     out = Path(out_dir)
     check_writable(out)
-    # SUMO's stepping process starts now: its imports while this one prepares the run
-    with contextlib.nullcontext() if gui else StepChild(out / "sumo") as step_child:
-        return _run(scenario, out, trucks, gui, progress, cache_dir, step_child)
+    try:
+        # SUMO's stepping process starts now: its imports while this one prepares the run
+        with contextlib.nullcontext() if gui else StepChild(out / "sumo") as step_child:
+            return _run(scenario, out, trucks, gui, progress, cache_dir, step_child)
+    finally:  # read by the passes, or left by a stop or an error: not outputs
+        for name in (FCD_FILE, CONTROL_LOG_FILE, FIGURE_1):
+            (out / "sumo" / name).unlink(missing_ok=True)
 
 
 def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool | None,
@@ -129,7 +135,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
                           trucks_by_sumo=trucks == "sumo")
     spec = scenario.output
     metadata = run_metadata(scenario, trucks)
-    fcd_path, log_path = sumo_dir / "fcd.parquet", sumo_dir / "control.parquet"
+    fcd_path, log_path = sumo_dir / FCD_FILE, sumo_dir / CONTROL_LOG_FILE
     for stale in (fcd_path, log_path):
         stale.unlink(missing_ok=True)
 
@@ -206,8 +212,6 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
             partial = True
         outputs = _write_outputs(out, scenario, net, layout, trucks, metadata, stepped, passes,
                                  trace, sources, partial, started, sumo_s, figures)
-    for done in (fcd_path, log_path, sumo_dir / FIGURE_1):  # Figure 1 is left after a stop
-        done.unlink(missing_ok=True)
     if partial:
         raise KeyboardInterrupt
     return outputs

@@ -247,6 +247,11 @@ def test_heavy_vehicle_lane_not_on_the_road(tmp_path, capsys):
     assert err.count("\n") == 1 and str(path) in err
     assert "scenario.heavy_vehicle_lanes: lane 4 is not on the road; expected lane indices 0 to 1" \
         in err
+    # refused in SUMO's stepping process, after Figure 1 was drawn: nothing of the run is left
+    # in sumo/ but the route file and SUMO's logs
+    left = {p.name for p in (tmp_path / "out" / "sumo").iterdir()}
+    assert left <= {"routes.rou.xml", "sumo.log", "sumo.start.log"}, left
+    assert not list((tmp_path / "out").glob("*.png"))
 
 
 def test_southbound_flow_on_a_one_way_network(tmp_path, capsys):
