@@ -70,7 +70,6 @@ import numpy as np
 import pandas as pd
 
 from hvsumo import __version__
-from hvsumo.cli import add_batch_arguments  # noqa: F401 (its options, defined with the CLI's)
 from hvsumo.dynamics import TruckSpec
 from hvsumo.errors import InputError, describe
 from hvsumo.files import check_writable, write_json, write_table

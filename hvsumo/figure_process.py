@@ -11,6 +11,7 @@ draws no figures (a stop) closes the pipe and the child ends.
 
 from __future__ import annotations
 
+import contextlib
 import pickle
 import subprocess
 import sys
@@ -35,8 +36,9 @@ class FigureProcess:
     def submit(self, draw, *args) -> None:
         """Have the child run ``draw(*args)`` (a module-level function, picklable arguments)
         after the jobs submitted before."""
-        self._child.stdin.write(pickle.dumps((draw, args)))
-        self._child.stdin.flush()
+        with contextlib.suppress(BrokenPipeError):  # a child that died: result() says so
+            self._child.stdin.write(pickle.dumps((draw, args)))
+            self._child.stdin.flush()
 
     def result(self) -> list:
         """What each ``draw`` returned, in the order submitted, once the child has drawn them
@@ -49,7 +51,8 @@ class FigureProcess:
         SimulationError
             If drawing failed otherwise, or the child ended without a result.
         """
-        self._child.stdin.close()
+        with contextlib.suppress(BrokenPipeError):
+            self._child.stdin.close()
         self._child.wait()
         return read_result(self._result, self._child, "the figures' process")
 

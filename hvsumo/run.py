@@ -29,7 +29,7 @@ from hvsumo.interrupts import stop_on_signals
 from hvsumo.layout import NetworkLayout
 from hvsumo.network import network_for_profile
 from hvsumo.profile import GradeProfile, noise_profiles
-from hvsumo.scenario import Scenario
+from hvsumo.scenario import OutputSpec, Scenario
 from hvsumo.simulation import sumo_command, write_demand
 from hvsumo.stepping import StepChild, StepJob, Stepped, step_sumo
 from hvsumo.sumo_install import sumo_version
@@ -226,11 +226,16 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 
     if scenario.output.figures and receivers is not None:  # the receivers' figures, here
         import hvsumo.plots  # noqa: F401  (matplotlib)
-    if scenario.output.geopackage or (scenario.output.geopackage is None
-                                      and receivers is not None):
+    if _writes_geopackage(scenario.output, receivers is not None):
         import geopandas  # noqa: F401  (imported by hvsumo.gis where used)
     if receivers is not None:
         import hvsumo.cortn_estimate  # noqa: F401
+
+
+def _writes_geopackage(spec: OutputSpec, with_receivers: bool) -> bool:
+    """Whether the run writes ``run.gpkg``: as ``[output] geopackage`` says, by default only
+    with receivers."""
+    return spec.geopackage or (spec.geopackage is None and with_receivers)
 
 
 def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayout, trucks: str,
@@ -291,7 +296,7 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
         summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
-    if spec.geopackage or (spec.geopackage is None and receivers is not None):
+    if _writes_geopackage(spec, receivers is not None):
         from hvsumo.gis import write_geopackage  # geopandas: only for the runs that write it
 
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, net)

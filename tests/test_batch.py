@@ -22,10 +22,10 @@ from hvsumo.batch import (
     _Backend,
     _execute,
     _process_pool,
-    add_batch_arguments,
     batch_command,
     run_batch,
 )
+from hvsumo.cli import add_batch_arguments
 from hvsumo.decibel import energetic_mean
 from hvsumo.profile import noise_profile
 from hvsumo.study import load_study
@@ -341,7 +341,8 @@ def test_killed_batch_resumes_to_identical_results(two_trucks, tmp_path):
     folder, reference, _ = two_trucks
     study = folder / "two_trucks_sumo.toml"  # the reference's own study file
     out = tmp_path / "out"
-    code = ("import argparse, sys; from hvsumo.batch import add_batch_arguments, batch_command; "
+    code = ("import argparse, sys; from hvsumo.batch import batch_command; "
+            "from hvsumo.cli import add_batch_arguments; "
             "sys.exit(batch_command(add_batch_arguments(argparse.ArgumentParser())"
             ".parse_args(sys.argv[1:])))")
     batch = subprocess.Popen([sys.executable, "-c", code, str(study), "--out", str(out),
