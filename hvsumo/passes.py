@@ -45,14 +45,19 @@ from hvsumo.emission import (
 from hvsumo.fcd import base_type
 from hvsumo.layout import NetworkLayout
 from hvsumo.octaves import N_BANDS, OCTAVE_BANDS_HZ
-from hvsumo.pointsources import DEFAULT_VALUE_COLUMNS, PointSourceCrossings, PointSourceMap
+from hvsumo.pointsources import (
+    DEFAULT_VALUE_COLUMNS,
+    PointSourceCrossings,
+    PointSourceMap,
+    engine_dominated,
+)
 from hvsumo.receivers import ReceiverPass
 from hvsumo.scenario import EmissionSpec, OutputSpec
 from hvsumo.summary import VehicleStats
 from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter, band_column
 
 
-def _dictionary(column: pa.ChunkedArray | pa.Array) -> tuple[np.ndarray, list]:
+def _dictionary(column: pa.ChunkedArray | pa.Array) -> tuple[np.ndarray, pa.Array]:
     """(indices, distinct values) of a string column, nulls as index −1."""
     encoded = pc.dictionary_encode(column)
     if isinstance(encoded, pa.ChunkedArray):
@@ -60,7 +65,38 @@ def _dictionary(column: pa.ChunkedArray | pa.Array) -> tuple[np.ndarray, list]:
     indices = encoded.indices.to_numpy(zero_copy_only=False)
     if encoded.null_count:
         indices = np.where(encoded.is_valid().to_numpy(zero_copy_only=False), indices, -1)
-    return indices.astype(np.intp), encoded.dictionary.to_pylist()
+    return indices.astype(np.intp), encoded.dictionary
+
+
+def _strings(indices: np.ndarray, dictionary: pa.Array) -> pa.DictionaryArray:
+    """The strings dictionary[indices] as an Arrow dictionary array (no string per row)."""
+    return pa.DictionaryArray.from_arrays(np.asarray(indices, np.int32), dictionary)
+
+
+#: The strings of the direction and dominant columns, by index (south, engine dominated).
+DIRECTIONS = pa.array(["north", "south"], pa.string())
+DOMINANT = pa.array(["rolling", "engine"], pa.string())
+
+
+class VehicleCodes:
+    """Dense integer codes of vehicle ids: 0, 1, 2 … in the order they first appear in the
+    chunks (a dictionary lookup per distinct id of a chunk, numpy per row)."""
+
+    def __init__(self):
+        self._code: dict[str, int] = {}
+
+    def codes(self, ids: list[str]) -> np.ndarray:
+        """The code of each id (new ids get the next codes, in order)."""
+        code = self._code
+        return np.fromiter((code.setdefault(v, len(code)) for v in ids), np.intp, len(ids))
+
+    def lookup(self, ids: list[str]) -> np.ndarray:
+        """The code of each id, −1 for an id not seen."""
+        code = self._code
+        return np.fromiter((code.get(v, -1) for v in ids), np.intp, len(ids))
+
+    def __len__(self) -> int:
+        return len(self._code)
 
 
 def _float(table: pa.Table, name: str) -> np.ndarray:
@@ -158,6 +194,9 @@ class RunPasses:
         self.reference: dict[str, str] = {}          # truck type → id of its first vehicle
         self.descent_reference: pd.DataFrame | None = None  # the first heavy vehicle going down
         self._reference_rows: list[pd.DataFrame] = []
+        self._reference_codes: list[int] = []       # their vehicles' codes
+        self._descent_code: int | None = None       # the descent reference's vehicle code
+        self._vehicles = VehicleCodes()
 
     def add(self, chunk: pa.Table, control: pa.Table | None) -> None:
         """One chunk of whole steps of the FCD, and the controller's log of those steps."""
@@ -167,9 +206,9 @@ class RunPasses:
         n = chunk.num_rows
         if n == 0:
             for direction in self.maps:
-                self.crossings[direction].update(
-                    step_times[-1], np.empty(0, object), np.empty(0, object), np.empty(0),
-                    self._empty_values(), step_times=step_times)
+                self.crossings[direction].cross(step_times[-1], np.empty(0, np.intp),
+                                                np.empty(0), self._empty_values(),
+                                                step_times=step_times)
                 self.maps[direction].add_dwell(step_times, self.step_s, [], [], [], [], [], [],
                                                [])
             if self.receivers is not None:
@@ -179,13 +218,19 @@ class RunPasses:
             return
         time_s = chunk.column("timestep_time").to_numpy()
         ids = chunk.column("vehicle_id")
-        id_values = ids.to_numpy(zero_copy_only=False)
-        type_code, type_names = _dictionary(chunk.column("vehicle_type"))
-        names = base_type(pa.array(type_names, pa.string()))
+        # vehicles as codes (strings only per distinct id, and where an output needs them)
+        id_index, id_dictionary = _dictionary(ids)
+        id_names = id_dictionary.to_pylist()
+        vehicle = self._vehicles.codes(id_names)[id_index]
+        id_values = np.array(id_names, dtype=object)[id_index]
+        type_code, type_ids = _dictionary(chunk.column("vehicle_type"))
+        names = base_type(type_ids)
+        type_strings = pa.array(names, pa.string())
         vehicle_type = np.array(names, dtype=object)[type_code]
         truck = np.array([self._truck_index.get(t, -1) for t in names], np.intp)[type_code]
+        kind = np.array([self._type_index.get(t, -1) for t in names], np.intp)[type_code]
         lane_code, lane_ids = _dictionary(chunk.column("vehicle_lane"))
-        start, ratio, lane_index, south_lane = self.layout.lane_table(lane_ids)
+        start, ratio, lane_index, south_lane = self.layout.lane_table(lane_ids.to_pylist())
         south = south_lane[lane_code]
         chainage = start[lane_code] + ratio[lane_code] * _float(chunk, "vehicle_pos")
         speed = _float(chunk, "vehicle_speed")
@@ -199,7 +244,7 @@ class RunPasses:
         if controlled.any():
             rows = np.flatnonzero(controlled)
             logged = _join_log(np.rint(time_s[rows] / self.step_s).astype(np.int64),
-                               id_values[rows], control)
+                               vehicle[rows], control, self._vehicles)
             full_throttle[rows], stalled[rows] = logged["full_throttle"], logged["stalled"]
             engine_kw[rows], service_kw[rows] = logged["engine_brake_kw"], \
                 logged["service_brake_kw"]
@@ -226,49 +271,54 @@ class RunPasses:
         if self.receivers is not None:
             if em.model != "cnossos":
                 rolling_w, engine_w = octave_sound_power(speed, heavy, axles, load, brake_db)
-            kind = np.array([self._type_index[t] for t in names], np.intp)[type_code]
             self._receivers(step_times, time_s, chainage, south, kind, id_values, rolling_w,
                             engine_w, engine_brake)
 
-        direction = np.where(south, "south", "north").astype(object)
         columns = {
-            "time_s": time_s, "vehicle_id": ids, "vehicle_type": vehicle_type,
-            "direction": direction, "controlled": controlled, "chainage_m": chainage,
-            "x_m": _float(chunk, "vehicle_x"), "y_m": _float(chunk, "vehicle_y"),
-            "z_m": _float(chunk, "vehicle_z"), "lane": lane_index[lane_code],
-            "grade_pct": 100.0 * grade, "speed_kmh": 3.6 * speed, "accel_ms2": accel,
-            "full_throttle": full_throttle, "engine_load": load, "engine_brake": engine_brake,
-            "engine_brake_kw": engine_kw, "service_brake_kw": service_kw,
-            "rolling_dBA": rolling, "engine_dBA": engine, "total_dBA": total,
+            "time_s": time_s, "vehicle_id": ids, "vehicle_type": _strings(type_code, type_strings),
+            "direction": _strings(south, DIRECTIONS), "controlled": controlled,
+            "chainage_m": chainage, "x_m": _float(chunk, "vehicle_x"),
+            "y_m": _float(chunk, "vehicle_y"), "z_m": _float(chunk, "vehicle_z"),
+            "lane": lane_index[lane_code], "grade_pct": 100.0 * grade, "speed_kmh": 3.6 * speed,
+            "accel_ms2": accel, "full_throttle": full_throttle, "engine_load": load,
+            "engine_brake": engine_brake, "engine_brake_kw": engine_kw,
+            "service_brake_kw": service_kw, "rolling_dBA": rolling, "engine_dBA": engine,
+            "total_dBA": total,
         }
         if self._band_names:
             columns.update(zip(self._band_names, bands.T, strict=True))
         self.trace.append(columns)
-        self.stats.add_step(time_s, id_values, vehicle_type, controlled, speed, stalled,
-                            direction, engine_kw * self.step_s, service_kw * self.step_s)
+        self.stats.add_step(vehicle, time_s, id_values, vehicle_type, controlled, speed, stalled,
+                            np.where(south, "south", "north").astype(object),
+                            engine_kw * self.step_s, service_kw * self.step_s)
 
         on_road = np.isfinite(chainage)
         for name in self.maps:
-            mine = on_road & (south if name == "south" else ~south)
+            mine = np.flatnonzero(on_road & (south if name == "south" else ~south))
             self.maps[name].add_dwell(step_times, self.step_s, time_s[mine], chainage[mine],
-                                      vehicle_type[mine], heavy[mine], rolling[mine],
+                                      kind[mine], heavy[mine], rolling[mine],
                                       engine[mine], total[mine], engine_brake[mine])
-            crossed = self.crossings[name].update(
-                time_s[mine], id_values[mine], vehicle_type[mine], chainage[mine],
+            crossed = self.crossings[name].cross(
+                time_s[mine], vehicle[mine], chainage[mine],
                 {c: columns[c][mine] for c in self.crossings[name].value_columns},
                 step_times=step_times)
-            if crossed is None or not len(crossed):
+            if crossed is None:
                 continue
-            crossed["heavy"] = crossed["vehicle_type"].isin(list(self.trucks)).to_numpy()
-            crossed["direction"] = name
-            self.sources.append({c: crossed[c].to_numpy() for c in POINT_SOURCE_COLUMNS})
+            row = mine[crossed.pop("row")]  # the chunk's row of each crossing
+            crossed["heavy"] = heavy[row]
+            dominant = engine_dominated(crossed["engine_dBA"], crossed["rolling_dBA"])
+            strings = {"vehicle_id": _strings(id_index[row], id_dictionary),
+                       "vehicle_type": _strings(type_code[row], type_strings),
+                       "direction": _strings(np.full(len(row), name == "south"), DIRECTIONS),
+                       "dominant": _strings(dominant, DOMINANT)}
+            self.sources.append({c: strings[c] if c in strings else crossed[c]
+                                 for c in POINT_SOURCE_COLUMNS})
             self.maps[name].add(crossed)
-            self.stats.add_sources(crossed)
+            self.stats.add_sources(vehicle[row], crossed["total_dBA"], dominant)
             if name == "north":  # the figures set the climb against the analytic profile
-                self._keep_reference(crossed)
-            elif self.descent_reference is None or (
-                    crossed.vehicle_id == self.descent_reference.vehicle_id.iloc[0]).any():
-                self._keep_descent_reference(crossed)
+                self._keep_reference(crossed, row, vehicle, id_values, vehicle_type, truck)
+            else:
+                self._keep_descent_reference(crossed, row, vehicle, id_values, vehicle_type)
 
     def _receivers(self, step_times, *rows) -> None:
         series = self.receivers.add(step_times, *rows)
@@ -299,27 +349,55 @@ class RunPasses:
     def _empty_values(self) -> dict[str, np.ndarray]:
         return {c: np.empty(0) for c in self.crossings["north"].value_columns}
 
-    def _keep_reference(self, crossed: pd.DataFrame) -> None:
-        """Keep the point sources of the first vehicle of each truck type (for the figures)."""
-        ids = crossed["vehicle_id"].to_numpy()
-        if len(self.reference) < len(self.trucks):
-            types = crossed["vehicle_type"].to_numpy()
-            for i in np.flatnonzero(crossed["heavy"].to_numpy()):
-                self.reference.setdefault(types[i], ids[i])
-        mine = np.isin(ids, list(self.reference.values()))
-        if mine.any():
-            self._reference_rows.append(crossed[mine])
+    def _crossing_frame(self, crossed: dict[str, np.ndarray], at: np.ndarray, row: np.ndarray,
+                        id_values: np.ndarray, vehicle_type: np.ndarray,
+                        direction: str) -> pd.DataFrame:
+        """The crossings *at* as a table (the columns of the point-source stream, index *at*)."""
+        r = row[at]
+        values = {c: crossed[c][at] for c in self.crossings[direction].value_columns}
+        frame = pd.DataFrame({
+            "time_s": crossed["time_s"][at],
+            "vehicle_id": pd.Series(id_values[r], dtype=object, copy=False, index=at),
+            "vehicle_type": pd.Series(vehicle_type[r], dtype=object, copy=False, index=at),
+            "source_m": crossed["source_m"][at], **values,
+            "dominant": np.where(engine_dominated(values["engine_dBA"], values["rolling_dBA"]),
+                                 "engine", "rolling")}, index=at)
+        frame["heavy"] = crossed["heavy"][at]
+        frame["direction"] = direction
+        return frame
 
-    def _keep_descent_reference(self, crossed: pd.DataFrame) -> None:
+    def _keep_reference(self, crossed: dict[str, np.ndarray], row: np.ndarray,
+                        vehicle: np.ndarray, id_values: np.ndarray, vehicle_type: np.ndarray,
+                        truck: np.ndarray) -> None:
+        """Keep the point sources of the first vehicle of each truck type (for the figures)."""
+        if len(self.reference) < len(self.trucks):
+            heavy = np.flatnonzero(crossed["heavy"])
+            types, first = np.unique(truck[row[heavy]], return_index=True)
+            for k in heavy[np.sort(first)]:  # in the order they crossed
+                type_id = vehicle_type[row[k]]
+                if type_id not in self.reference:
+                    self.reference[type_id] = id_values[row[k]]
+                    self._reference_codes.append(vehicle[row[k]])
+        mine = np.flatnonzero(np.isin(vehicle[row], self._reference_codes))
+        if len(mine):
+            self._reference_rows.append(self._crossing_frame(crossed, mine, row, id_values,
+                                                             vehicle_type, "north"))
+
+    def _keep_descent_reference(self, crossed: dict[str, np.ndarray], row: np.ndarray,
+                                vehicle: np.ndarray, id_values: np.ndarray,
+                                vehicle_type: np.ndarray) -> None:
         """Keep the point sources of the first heavy vehicle on the descent (for its figure)."""
-        heavy = crossed[crossed.heavy.to_numpy()]
+        heavy = np.flatnonzero(crossed["heavy"])
         if not len(heavy):
             return
-        first = (heavy.vehicle_id.iloc[0] if self.descent_reference is None
-                 else self.descent_reference.vehicle_id.iloc[0])
-        mine = heavy[heavy.vehicle_id == first]
-        self.descent_reference = mine if self.descent_reference is None else pd.concat(
-            [self.descent_reference, mine], ignore_index=True)
+        if self._descent_code is None:
+            self._descent_code = vehicle[row[heavy[0]]]
+        mine = heavy[vehicle[row[heavy]] == self._descent_code]
+        if not len(mine):
+            return
+        frame = self._crossing_frame(crossed, mine, row, id_values, vehicle_type, "south")
+        self.descent_reference = frame if self.descent_reference is None else pd.concat(
+            [self.descent_reference, frame], ignore_index=True)
 
     def reference_trucks(self) -> dict[str, pd.DataFrame]:
         """Truck type → point sources of its first vehicle (source_m, levels, speed …)."""
@@ -341,23 +419,27 @@ class EngineBrakeNoise:
     seed: int = 0
 
 
-def _join_log(step: np.ndarray, ids: np.ndarray, log: pa.Table | None) -> dict[str, np.ndarray]:
+def _join_log(step: np.ndarray, vehicle: np.ndarray, log: pa.Table | None,
+              codes: VehicleCodes) -> dict[str, np.ndarray]:
     """The controller's log columns (full_throttle, stalled, engine_brake_kw,
-    service_brake_kw) for each (step, vehicle) row; False and 0 where the log has no row (the
-    truck had not yet been seen by the controller)."""
+    service_brake_kw) for each (step, vehicle code) row; False and 0 where the log has no row
+    (the truck had not yet been seen by the controller)."""
     n = len(step)
     names = ("full_throttle", "stalled", "engine_brake_kw", "service_brake_kw")
     if log is None or log.num_rows == 0:
         return {c: np.zeros(n, bool if c in names[:2] else float) for c in names}
-    log_ids = log.column("vehicle_id").to_numpy(zero_copy_only=False)
-    codes, _ = pd.factorize(np.concatenate([ids, log_ids]))
-    width = int(codes.max()) + 1
-    key = step * width + codes[:n]
-    log_key = log.column("step").to_numpy().astype(np.int64) * width + codes[n:]
+    index, dictionary = _dictionary(log.column("vehicle_id"))
+    log_vehicle = codes.lookup(dictionary.to_pylist())[index]
+    known = np.flatnonzero(log_vehicle >= 0)  # (a truck the FCD has not shown: no row asks)
+    width = len(codes)
+    key = step * width + vehicle
+    log_key = log.column("step").to_numpy().astype(np.int64)[known] * width + log_vehicle[known]
     order = np.argsort(log_key, kind="stable")
     log_key = log_key[order]
+    if not len(log_key):
+        return {c: np.zeros(n, bool if c in names[:2] else float) for c in names}
     at = np.minimum(np.searchsorted(log_key, key), len(log_key) - 1)
     found = log_key[at] == key
-    rows = order[at]
+    rows = known[order[at]]
     return {c: np.where(found, log.column(c).to_numpy(zero_copy_only=False)[rows],
                         False if c in names[:2] else 0.0) for c in names}

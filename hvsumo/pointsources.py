@@ -103,7 +103,9 @@ class PointSourceCrossings:
     order). A vehicle that is absent from a step has left: if its id comes back its first sample
     starts afresh. Sources before a vehicle's first sample (it departs at chainage = its length,
     or enters mid-way) get no row from it; nothing is extrapolated. State between calls is the
-    last step's sample of each vehicle present in it.
+    last step's sample of each vehicle present in it. :meth:`cross` is the same with vehicles
+    given as integer codes, and the crossings as arrays that point at the rows given (what
+    :class:`~hvsumo.passes.RunPasses` uses: no per-row strings).
     """
 
     def __init__(self, spacing_m: float, length_m: float,
@@ -114,8 +116,8 @@ class PointSourceCrossings:
         self._along = np.sort(self._sign * self.source_m)
         self.value_columns = tuple(value_columns)
         self._dominant = {"engine_dBA", "rolling_dBA"} <= set(self.value_columns)
-        self._ids = np.empty(0, dtype=object)
-        self._types = np.empty(0, dtype=object)
+        self._codes: dict = {}                   # vehicle id → code, for update()
+        self._vehicle = np.empty(0, dtype=np.int64)
         self._chainage = np.empty(0)
         self._values = np.empty((0, len(self.value_columns)))
         self._time_s: float | None = None
@@ -123,7 +125,7 @@ class PointSourceCrossings:
     @property
     def n_active(self) -> int:
         """Vehicles whose last sample is held [-]."""
-        return len(self._ids)
+        return len(self._vehicle)
 
     def update(self, time_s: ArrayLike, vehicle_id: ArrayLike, vehicle_type: ArrayLike,
                chainage_m: ArrayLike, values: Mapping[str, ArrayLike],
@@ -161,7 +163,52 @@ class PointSourceCrossings:
             lengths, missing value columns or a non-finite chainage.
         """
         ids = np.asarray(vehicle_id, dtype=object)
-        n = len(ids)
+        types = np.asarray(vehicle_type, dtype=object)
+        if types.shape != ids.shape:
+            raise ValueError(f"vehicle_type shape {types.shape}; expected {ids.shape} like "
+                             "vehicle_id")
+        codes = self._codes
+        vehicle = np.fromiter((codes.setdefault(v, len(codes)) for v in ids), np.int64,
+                              len(ids))
+        crossed = self.cross(time_s, vehicle, chainage_m, values, step_times,
+                             names=ids)
+        if crossed is None:
+            return None
+        row = crossed.pop("row")
+        out = {"time_s": crossed.pop("time_s"),
+               "vehicle_id": pd.Series(ids[row], dtype=object, copy=False),
+               "vehicle_type": pd.Series(types[row], dtype=object, copy=False),
+               "source_m": crossed.pop("source_m"), **crossed}
+        if self._dominant:
+            out["dominant"] = np.where(engine_dominated(out["engine_dBA"], out["rolling_dBA"]),
+                                       "engine", "rolling")
+        return pd.DataFrame(out)
+
+    def cross(self, time_s: ArrayLike, vehicle: ArrayLike, chainage_m: ArrayLike,
+              values: Mapping[str, ArrayLike], step_times: ArrayLike | None = None,
+              names: ArrayLike | None = None) -> dict[str, np.ndarray] | None:
+        """:meth:`update` with each vehicle as an integer code (the same vehicle, the same code
+        in every call), returning the crossings as arrays.
+
+        Parameters
+        ----------
+        time_s, chainage_m, values, step_times
+            As for :meth:`update`.
+        vehicle : array_like of int, shape (n,)
+            The vehicles' codes, unique within a step.
+        names : array_like, optional
+            The vehicles' ids, only to name a duplicate in the error.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray, or None
+            Per crossing, ``row`` (the row of this call's sample that reached the source: its
+            vehicle, type … are the caller's), ``time_s`` [s], ``source_m`` [m] and every value
+            column, interpolated; by vehicle code, then increasing source_m. None when no
+            source was crossed.
+        """
+        vehicle = np.asarray(vehicle, dtype=np.int64)
+        n = len(vehicle)
         t = np.broadcast_to(np.asarray(time_s, dtype=float), (n,))
         if step_times is None:
             step_times = [float(time_s)] if np.ndim(time_s) == 0 else t
@@ -171,7 +218,6 @@ class PointSourceCrossings:
         if self._time_s is not None and not steps[0] > self._time_s:
             raise ValueError(f"time_s {steps[0]:g} s does not follow the previous step's "
                              f"{self._time_s:g} s")
-        types = np.asarray(vehicle_type, dtype=object)
         chainage = np.array(chainage_m, dtype=float)
         missing = [c for c in self.value_columns if c not in values]
         if missing:
@@ -179,38 +225,37 @@ class PointSourceCrossings:
         vals = np.empty((n, len(self.value_columns)))
         for j, c in enumerate(self.value_columns):
             vals[:, j] = np.asarray(values[c], dtype=float)
-        if types.shape != (n,) or chainage.shape != (n,):
-            raise ValueError(f"vehicle_type shape {types.shape}, chainage_m shape "
-                             f"{chainage.shape}; expected ({n},) like vehicle_id")
+        if vehicle.shape != (n,) or chainage.shape != (n,):
+            raise ValueError(f"vehicle shape {vehicle.shape}, chainage_m shape "
+                             f"{chainage.shape}; expected ({n},) like the vehicles")
         if not np.isfinite(chainage).all():
             raise ValueError("non-finite chainage_m")
 
-        # the held samples are step −1, this call's steps 0, 1, …
-        held = len(self._ids)
+        # the held samples are step −1 (row −1), this call's steps 0, 1, … (rows 0 … n − 1)
+        held = len(self._vehicle)
         step = np.concatenate([np.full(held, -1), np.searchsorted(steps, t)])
-        all_ids = np.concatenate([self._ids, ids])
-        all_types = np.concatenate([self._types, types])
+        code = np.concatenate([self._vehicle, vehicle])
         all_t = np.concatenate([np.full(held, self._time_s or 0.0), t])
         all_c = np.concatenate([self._chainage, self._sign * chainage])
         all_v = np.concatenate([self._values, vals])
-        code, _ = pd.factorize(all_ids)
         order = np.lexsort((step, code))
         code, step = code[order], step[order]
         same = code[1:] == code[:-1]
         if (same & (step[1:] == step[:-1])).any():
             k = order[1:][same & (step[1:] == step[:-1])][0]
-            raise ValueError(f"duplicate vehicle id {all_ids[k]!r} at time_s {all_t[k]:g} s")
+            name = code[1:][same & (step[1:] == step[:-1])][0] if names is None else \
+                np.asarray(names, dtype=object)[k - held]
+            raise ValueError(f"duplicate vehicle id {name!r} at time_s {all_t[k]:g} s")
         pair = np.flatnonzero(same & (step[1:] == step[:-1] + 1))
-        rows = self._crossings(all_t[order], all_ids[order], all_types[order],
-                               all_c[order], all_v[order], pair)
+        crossed = self._crossings(all_t[order], order - held, all_c[order], all_v[order], pair)
         last = order[step == len(steps) - 1]
-        self._ids, self._types = all_ids[last], all_types[last]
-        self._chainage, self._values = all_c[last], all_v[last]
+        self._vehicle, self._chainage, self._values = \
+            np.concatenate([self._vehicle, vehicle])[last], all_c[last], all_v[last]
         self._time_s = float(steps[-1])
-        return rows
+        return crossed
 
-    def _crossings(self, t: np.ndarray, ids: np.ndarray, types: np.ndarray, chainage: np.ndarray,
-                   vals: np.ndarray, pair: np.ndarray) -> pd.DataFrame | None:
+    def _crossings(self, t: np.ndarray, row: np.ndarray, chainage: np.ndarray,
+                   vals: np.ndarray, pair: np.ndarray) -> dict[str, np.ndarray] | None:
         """Sources crossed between samples pair and pair + 1 (the same vehicle, next step)."""
         c0, c1 = chainage[pair], chainage[pair + 1]               # along the direction
         first = np.searchsorted(self._along, c0, side="right")    # first source > c0
@@ -223,21 +268,18 @@ class PointSourceCrossings:
         owner = np.repeat(np.arange(len(pair)), counts)
         offset = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
         along = self._along[first[owner] + offset]
-        source_m = self._sign * along
         at = pair[owner]
         w = (along - c0[owner]) / (c1[owner] - c0[owner])
         v = vals[at] + w[:, None] * (vals[at + 1] - vals[at])
-        # ids and types stay object columns (no per-chunk conversion to Arrow strings)
-        out = {"time_s": t[at] + w * (t[at + 1] - t[at]),
-               "vehicle_id": pd.Series(ids[at + 1], dtype=object, copy=False),
-               "vehicle_type": pd.Series(types[at + 1], dtype=object, copy=False),
-               "source_m": source_m}
+        out = {"row": row[at + 1], "time_s": t[at] + w * (t[at + 1] - t[at]),
+               "source_m": self._sign * along}
         out.update({c: v[:, j] for j, c in enumerate(self.value_columns)})
-        if self._dominant:
-            engine = v[:, self.value_columns.index("engine_dBA")]
-            rolling = v[:, self.value_columns.index("rolling_dBA")]
-            out["dominant"] = np.where(engine > rolling, "engine", "rolling")
-        return pd.DataFrame(out)
+        return out
+
+
+def engine_dominated(engine_dBA: ArrayLike, rolling_dBA: ArrayLike) -> np.ndarray:
+    """Whether the engine part dominates: engine_dBA > rolling_dBA (the paper's question)."""
+    return np.asarray(engine_dBA) > np.asarray(rolling_dBA)
 
 
 class PointSourceMap:
@@ -335,7 +377,8 @@ class PointSourceMap:
         time_s, chainage_m : array_like, shape (n,)
             Time [s] and front chainage [m] of each vehicle-step; rows off the sources' road
             are left out.
-        vehicle_type : array_like of str, shape (n,)
+        vehicle_type : array_like of str or int, shape (n,)
+            Each row's type, by name or by its index in *vehicle_types*.
         heavy : array_like of bool, shape (n,)
         rolling_dBA, engine_dBA, total_dBA : array_like, shape (n,)
             L_WA of each part and in total [dB(A)].
@@ -369,18 +412,20 @@ class PointSourceMap:
             reduce_into(sums["dwell_engine_brake"], at,
                         np.where(np.asarray(engine_brake, bool)[on], total, 0.0))
         if self.vehicle_types:
-            kind = self._types.get_indexer(np.asarray(vehicle_type, dtype=object)[on])
+            kind = np.asarray(vehicle_type)[on]
+            if kind.dtype.kind not in "iu":  # names: their index in vehicle_types
+                kind = self._types.get_indexer(kind.astype(object))
             known = kind >= 0
             n_types, n = len(self.vehicle_types), len(self.source_m)
             cell = (period * n_types + kind) * n + stretch[on]
             reduce_into(self._by_type, cell[known], total[known])
 
-    def add(self, rows: pd.DataFrame | None) -> None:
+    def add(self, rows: Mapping[str, ArrayLike] | None) -> None:
         """Accumulate crossing rows (``None`` or empty: nothing to add).
 
         Parameters
         ----------
-        rows : pandas.DataFrame or None
+        rows : pandas.DataFrame or dict of str to array_like, or None
             Columns :data:`MAP_INPUT_COLUMNS`: ``heavy`` (bool, given by the caller),
             ``time_s`` [s] ≥ 0, ``source_m`` [m] on the source grid, ``speed_kmh`` [km/h],
             ``rolling_dBA``, ``engine_dBA``, ``total_dBA`` [dB(A)].
@@ -391,16 +436,18 @@ class PointSourceMap:
             For missing columns, a non-bool ``heavy``, a negative or non-finite time, or a
             source_m that is not one of :attr:`source_m`.
         """
-        if rows is None or len(rows) == 0:
+        if rows is None:
             return
         missing = [c for c in MAP_INPUT_COLUMNS if c not in rows]
         if missing:
             raise ValueError(f"point-source rows miss columns: {', '.join(missing)}")
-        heavy = rows["heavy"].to_numpy()
+        heavy = np.asarray(rows["heavy"])
+        if not len(heavy):
+            return
         if heavy.dtype != np.bool_:
             raise ValueError(f"column 'heavy' has dtype {heavy.dtype}; expected bool")
-        period = self._periods(rows["time_s"].to_numpy(float))
-        s = rows["source_m"].to_numpy(float)
+        period = self._periods(np.asarray(rows["time_s"], float))
+        s = np.asarray(rows["source_m"], float)
         source = np.rint(s / self.spacing_m - 0.5).astype(np.int64)
         ok = (source >= 0) & (source < len(self.source_m))
         ok[ok] = np.abs(self.source_m[source[ok]] - s[ok]) <= 1e-6 * self.spacing_m
@@ -410,15 +457,15 @@ class PointSourceMap:
         self._grow(int(period.max()) + 1)
         at = period * len(self.source_m) + source       # flat (period, source) cell
         sums = self._sums
-        total = rows["total_dBA"].to_numpy(float)
+        total = np.asarray(rows["total_dBA"], float)
         reduce_into(sums["passbys"], at, 1.0)
         reduce_into(sums["e_total"], at, to_energy(total))
         reduce_into(sums["e_heavy_engine"], at,
-                    np.where(heavy, to_energy(rows["engine_dBA"].to_numpy(float)), 0.0))
+                    np.where(heavy, to_energy(np.asarray(rows["engine_dBA"], float)), 0.0))
         reduce_into(sums["e_heavy_rolling"], at,
-                    np.where(heavy, to_energy(rows["rolling_dBA"].to_numpy(float)), 0.0))
+                    np.where(heavy, to_energy(np.asarray(rows["rolling_dBA"], float)), 0.0))
         reduce_into(sums["heavy_passbys"], at, heavy.astype(float))
-        reduce_into(sums["heavy_speed"], at, np.where(heavy, rows["speed_kmh"].to_numpy(float),
+        reduce_into(sums["heavy_speed"], at, np.where(heavy, np.asarray(rows["speed_kmh"], float),
                                                       0.0))
         reduce_into(self._max, at, total, np.maximum)
 

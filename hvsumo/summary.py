@@ -24,43 +24,58 @@ class VehicleStats:
 
     def __init__(self, spacing_m: float):
         self.spacing_m = spacing_m
-        self._slot: dict[str, int] = {}
+        self._id: list[str] = []
         self._type: list[str] = []
         self._controlled: list[bool] = []
         self._direction: list[str] = []
         self._a = {name: np.zeros(0) for name in self._FLOAT}
 
-    def _slots(self, ids, types, controlled=None, directions=None) -> np.ndarray:
-        """Slot per row of *ids*; new vehicles get the next slots (a dict lookup per distinct
-        id, numpy per row)."""
-        codes, uniques = pd.factorize(np.asarray(ids, dtype=object))
-        slot = self._slot
-        fresh = [k for k, vid in enumerate(uniques) if vid not in slot]
-        if fresh:
-            first_row = np.unique(codes, return_index=True)[1]  # each id's first row
-            for k in fresh:
-                slot[uniques[k]] = len(slot)
-                row = first_row[k]
-                self._type.append(types[row])
-                self._controlled.append(bool(controlled[row]) if controlled is not None
-                                        else False)
-                self._direction.append(directions[row] if directions is not None else "north")
-        n = len(slot)
+    def _register(self, vehicle: np.ndarray, vehicle_id, vehicle_type, controlled,
+                  direction) -> None:
+        """Take the id, type, controlled flag and direction of the vehicles not seen before
+        from their first rows; grow the sums."""
+        new = np.flatnonzero(vehicle >= len(self._id))
+        if not len(new):
+            return
+        codes, first = np.unique(vehicle[new], return_index=True)
+        if codes[0] != len(self._id) or codes[-1] != len(self._id) + len(codes) - 1:
+            raise ValueError(f"vehicle codes {codes[0]}…{codes[-1]} do not follow the "
+                             f"{len(self._id)} vehicles seen (expected 0, 1, 2 … in order)")
+        rows = new[first]
+        self._id.extend(np.asarray(vehicle_id, dtype=object)[rows].tolist())
+        self._type.extend(np.asarray(vehicle_type, dtype=object)[rows].tolist())
+        self._controlled.extend(np.asarray(controlled, bool)[rows].tolist())
+        self._direction.extend(np.asarray(direction, dtype=object)[rows].tolist())
+        n = len(self._id)
         if n > len(self._a["first_s"]):
             grow = max(n, 2 * len(self._a["first_s"]), 64)
             for name, arr in self._a.items():
                 fill = {"first_s": np.inf, "min_speed": np.inf, "max_LWA": -np.inf}.get(name, 0.0)
                 self._a[name] = np.concatenate([arr, np.full(grow - len(arr), fill)])
-        lookup = np.fromiter((slot[u] for u in uniques), np.intp, len(uniques))
-        return lookup[codes]
 
-    def add_step(self, time_s, ids, types, controlled, speed, stalled, directions=None,
-                 engine_brake_kj=0.0, service_brake_kj=0.0) -> None:
-        """Samples of one or more steps: time [s] (scalar or per row), speed [m/s], stalled,
-        direction, and the energy the engine and service brakes took in the step [kJ]."""
-        if not len(ids):
+    def add_step(self, vehicle, time_s, vehicle_id, vehicle_type, controlled, speed, stalled,
+                 direction, engine_brake_kj=0.0, service_brake_kj=0.0) -> None:
+        """Samples of one or more steps.
+
+        Parameters
+        ----------
+        vehicle : numpy.ndarray of int
+            Each row's vehicle code: 0, 1, 2 … in the order the vehicles first appear
+            (:class:`~hvsumo.passes.VehicleCodes`).
+        time_s : float or numpy.ndarray
+            Time [s], scalar or per row.
+        vehicle_id, vehicle_type, controlled, direction : numpy.ndarray
+            Per row; read at the first row of each vehicle not seen before.
+        speed : numpy.ndarray
+            [m/s].
+        stalled : numpy.ndarray of bool
+        engine_brake_kj, service_brake_kj : float or numpy.ndarray
+            The energy the engine and service brakes took in the step [kJ].
+        """
+        s = np.asarray(vehicle, dtype=np.intp)
+        if not len(s):
             return
-        s = self._slots(ids, types, controlled, directions)
+        self._register(s, vehicle_id, vehicle_type, controlled, direction)
         t = np.broadcast_to(np.asarray(time_s, float), s.shape)
         a = self._a
         reduce_into(a["first_s"], s, t, np.minimum)
@@ -72,27 +87,29 @@ class VehicleStats:
         reduce_into(a["engine_brake_kj"], s, engine_brake_kj)
         reduce_into(a["service_brake_kj"], s, service_brake_kj)
 
-    def add_sources(self, rows: pd.DataFrame | None) -> None:
-        """Point-source crossing rows (vehicle_id, vehicle_type, total_dBA, dominant)."""
-        if rows is None or not len(rows):
+    def add_sources(self, vehicle, total_dBA, engine_dominated) -> None:
+        """Point-source crossings of vehicles seen in :meth:`add_step`: each one's vehicle
+        code, its L_WA there [dB(A)] and whether the engine dominated it."""
+        s = np.asarray(vehicle, dtype=np.intp)
+        if not len(s):
             return
-        ids = rows["vehicle_id"].to_numpy()
-        s = self._slots(ids, rows["vehicle_type"].to_numpy())
-        level = rows["total_dBA"].to_numpy(float)
+        if s.max() >= len(self._id):
+            raise ValueError(f"vehicle code {s.max()} was not seen in add_step")
+        level = np.asarray(total_dBA, float)
         a = self._a
         reduce_into(a["energy_sum"], s, to_energy(level))
         reduce_into(a["sources"], s, 1.0)
-        reduce_into(a["engine_sources"], s, (rows["dominant"] == "engine").to_numpy(float))
+        reduce_into(a["engine_sources"], s, np.asarray(engine_dominated, float))
         reduce_into(a["max_LWA"], s, level, np.maximum)
 
     def frame(self) -> pd.DataFrame:
         """One row per vehicle, units in the column names."""
-        n = len(self._slot)
+        n = len(self._id)
         a = {k: v[:n] for k, v in self._a.items()}
         sources = np.maximum(a["sources"], 1)
         seen = a["samples"] > 0
         return pd.DataFrame({
-            "vehicle_id": list(self._slot), "vehicle_type": self._type,
+            "vehicle_id": self._id, "vehicle_type": self._type,
             "direction": self._direction, "controlled": self._controlled,
             "first_seen_s": np.where(seen, a["first_s"], 0.0), "last_seen_s": a["last_s"],
             "min_speed_kmh": np.where(seen, 3.6 * a["min_speed"], 0.0),
