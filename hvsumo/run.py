@@ -171,6 +171,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         warm_up.join()
         import pyarrow.compute as pc
         import pyarrow.parquet as pq
+        from threadpoolctl import threadpool_limits
 
         from hvsumo.fcd import read_fcd
         from hvsumo.passes import ControlLogReader, EngineBrakeNoise, RunPasses
@@ -179,7 +180,11 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         return_large_blocks(PASSES_MMAP_THRESHOLD_BYTES)  # large blocks back to the OS
         partial = stepped.partial
         try:
-            with (TraceWriter(out / spec.trace, metadata) as trace,
+            # one BLAS thread: the passes' matrix products are small, and OpenBLAS's second
+            # thread spins on the core that writes the Parquet files (the mixed hour's passes:
+            # 3.0 s with two, 2.7 s with one)
+            with (threadpool_limits(limits=1, user_api="blas"),
+                  TraceWriter(out / spec.trace, metadata) as trace,
                   TraceWriter(out / spec.point_sources, metadata,
                               columns=POINT_SOURCE_COLUMNS) as sources,
                   _receiver_stream(out, metadata, receivers) as receiver_stream):

@@ -15,7 +15,9 @@ block raises, e.g. on KeyboardInterrupt or a SIGTERM handler's SystemExit), and
 
 What survives an interruption depends on the format:
 
-* Parquet (``.parquet``): one row group per flush; the footer is written by ``close()``. A run
+* Parquet (``.parquet``): one row group per flush, written in a thread of the writer's own (Arrow
+  compresses it without Python's lock while the caller computes the next rows; one row group at
+  a time, and ``close()`` waits for it); the footer is written by ``close()``. A run
   that reaches ``close()`` (in a ``finally`` or a signal handler) reads back with every row up to
   the last flush, and the buffered rest. A process killed hard (SIGKILL, power loss) before
   ``close()`` leaves a file without a footer, which cannot be read: use CSV if that matters.
@@ -35,6 +37,7 @@ import os
 import re
 from collections import defaultdict
 from collections.abc import Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING
@@ -249,6 +252,8 @@ class TraceWriter:
         self._rows_written = 0
         self._closed = False
         self._parquet: pq.ParquetWriter | None = None
+        self._writer: ThreadPoolExecutor | None = None   # writes the Parquet row groups
+        self._writing: Future | None = None              # the row group being written
         self._csv = None
         self._csv_header_written = False
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -330,9 +335,14 @@ class TraceWriter:
         chunks, self._chunks, self._buffered = self._chunks, [], 0
         table = self._table(chunks)
         if self.format == "parquet":
+            self._wait_for_write()  # one row group in the writing thread at a time
             if self._parquet is None:
                 self._open_parquet(table.schema)
-            self._parquet.write_table(table, row_group_size=table.num_rows)
+                self._writer = ThreadPoolExecutor(1, f"hvsumo {self.path.name}")
+            # written (compressed) in the writer's thread, which Arrow runs without the GIL,
+            # while this one computes the next rows
+            self._writing = self._writer.submit(self._parquet.write_table, table,
+                                                row_group_size=table.num_rows)
         else:
             sink = io.BytesIO()
             pa_csv.write_csv(table, sink, pa_csv.WriteOptions(
@@ -357,6 +367,9 @@ class TraceWriter:
             self.flush()
         finally:
             if self.format == "parquet":
+                self._wait_for_write()
+                if self._writer is not None:
+                    self._writer.shutdown()
                 if self._parquet is None:
                     self._open_parquet(self._schema(self._kinds or self.columns))
                 self._parquet.add_key_value_metadata({PARQUET_METADATA_PREFIX + STATUS_KEY: status})
@@ -368,6 +381,23 @@ class TraceWriter:
                 self._csv.close()
 
     # -- helpers -----------------------------------------------------------------------------
+
+    def _wait_for_write(self) -> None:
+        """Wait until the row group being written is in the file (its error is raised here);
+        a stop meanwhile (KeyboardInterrupt, or the SystemExit of a SIGTERM handler) is raised
+        after it, so the file is never closed under a write."""
+        writing, self._writing = self._writing, None
+        if writing is None:
+            return
+        stop = None
+        while True:
+            try:
+                writing.result()
+                break
+            except (KeyboardInterrupt, SystemExit) as e:
+                stop = e
+        if stop is not None:
+            raise stop
 
     def _schema(self, kinds: Mapping[str, str]) -> pa.Schema:
         return pa.schema([(name, _ARROW_TYPES[kind]) for name, kind in kinds.items()])
