@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+import pyarrow as pa
 
 from hvsumo.braking import DriveCoefficients, drive_step
 from hvsumo.dynamics import (
@@ -102,6 +103,8 @@ class TruckController:
                                       for s in specs]).reshape(len(specs), len(DESIRED_GRADES))
         self.ids: list[str] = []
         self._index = np.zeros(0, np.intp)        # truck type of each controlled vehicle
+        self._slot = np.zeros(0, np.int32)        # its place in self._log_ids
+        self._log_ids: list[str] = []             # every truck controlled so far
         self._command = np.zeros(0)               # last commanded speed [m/s]
         self._desired = np.zeros(0)               # last desired speed told to SUMO [m/s]
         self._taken = None                        # (coefficients, max speeds) of self.ids
@@ -117,6 +120,7 @@ class TruckController:
             if not keep.all():
                 self.ids = [vid for vid, k in zip(self.ids, keep, strict=True) if k]
                 self._index, self._command = self._index[keep], self._command[keep]
+                self._slot = self._slot[keep]
                 self._desired = self._desired[keep]
                 self._taken = None
         new_ids, new_index = [], []
@@ -128,6 +132,9 @@ class TruckController:
                 new_index.append(index)
         if new_ids:
             self.ids.extend(new_ids)
+            self._slot = np.concatenate([self._slot, np.arange(
+                len(self._log_ids), len(self._log_ids) + len(new_ids))]).astype(np.int32)
+            self._log_ids.extend(new_ids)
             self._index = np.concatenate([self._index, new_index]).astype(np.intp)
             self._command = np.concatenate([self._command, np.full(len(new_ids), np.inf)])
             self._desired = np.concatenate([self._desired, np.full(len(new_ids), -np.inf)])
@@ -148,8 +155,9 @@ class TruckController:
             self._taken = (self._coefficients.take(index), self._max_speed[index])
         coefficients, max_speed = self._taken
         downhill = grade < 0
-        target = np.where(downhill, self.descent_speed, np.inf)
-        if downhill.any():
+        any_downhill = bool(downhill.any())
+        target = np.where(downhill, self.descent_speed, np.inf) if any_downhill else np.inf
+        if any_downhill:
             # on a downgrade at most the descent speed, braking as needed (hvsumo.braking)
             drive = drive_step(coefficients, speed, grade, self.step_s, max_speed, target,
                                self.ballistic)
@@ -175,7 +183,7 @@ class TruckController:
         if self.log is not None:
             step = round(self.sim.simulation.getTime() / self.step_s) - 1
             # stalled: standing, and the engine cannot pull it away on this grade
-            self._pending.append((np.full(n, step, np.int32), tuple(ids),
+            self._pending.append((np.full(n, step, np.int32), self._slot,
                                   needs_throttle & ~held_back,
                                   (speed < STALL_SPEED) & (v_next <= speed),
                                   engine_kw, service_kw))
@@ -186,23 +194,27 @@ class TruckController:
 
     def _desired_speed(self, index: np.ndarray, grade: np.ndarray) -> np.ndarray:
         """min(crawl speed on *grade*, limiter) of each truck [m/s], from the per-type table."""
-        position = np.clip((grade - DESIRED_GRADES[0]) / DESIRED_GRADE_STEP, 0,
-                           len(DESIRED_GRADES) - 1)
-        low = np.floor(position).astype(np.intp)
-        high = np.minimum(low + 1, len(DESIRED_GRADES) - 1)
+        last = len(DESIRED_GRADES) - 1
+        position = np.minimum(np.maximum((grade - DESIRED_GRADES[0]) / DESIRED_GRADE_STEP, 0),
+                              last)
+        low = position.astype(np.intp)  # floor: position ≥ 0
         w = position - low
-        table = self._crawl_table
-        return (1 - w) * table[index, low] + w * table[index, high]
+        row = index * len(DESIRED_GRADES) + low  # into the flat table
+        table = self._crawl_table.ravel()
+        return (1 - w) * table[row] + w * table[np.minimum(row + 1, index * len(DESIRED_GRADES)
+                                                                 + last)]
 
     def flush_log(self) -> None:
         """Hand the log rows gathered since the last call to the log writer (call at the end)."""
         if not self._pending:
             return
-        step, ids, full_throttle, stalled, engine_kw, service_kw = zip(*self._pending,
-                                                                        strict=True)
+        step, slot, full_throttle, stalled, engine_kw, service_kw = zip(*self._pending,
+                                                                         strict=True)
         self._pending, self._pending_rows = [], 0
+        # the ids as a dictionary array over the trucks controlled so far: no string per row
         self.log.append({"step": np.concatenate(step),
-                         "vehicle_id": np.array([v for part in ids for v in part], dtype=object),
+                         "vehicle_id": pa.DictionaryArray.from_arrays(
+                             np.concatenate(slot), pa.array(self._log_ids, pa.string())),
                          "full_throttle": np.concatenate(full_throttle),
                          "stalled": np.concatenate(stalled),
                          "engine_brake_kw": np.concatenate(engine_kw),
