@@ -22,9 +22,9 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
-import pyarrow as pa
 
 from hvsumo.braking import DriveCoefficients, drive_step
+from hvsumo.control_log import CONTROL_LOG_RECORD, ControlLogWriter
 from hvsumo.dynamics import (
     STALL_SPEED,
     TruckSpec,
@@ -32,7 +32,6 @@ from hvsumo.dynamics import (
     full_throttle_step,
     stack_trucks,
 )
-from hvsumo.trace import TraceWriter
 
 #: Acceleration given to controlled trucks in SUMO so their vType never caps a command [m/s²].
 UNCAPPED_ACCEL = 10.0
@@ -47,17 +46,8 @@ DESIRED_GRADES = np.arange(-0.30, 0.30 + DESIRED_GRADE_STEP / 2, DESIRED_GRADE_S
 #: A truck's desired speed (its SUMO maxSpeed) is told again when it moved by more [m/s]: the
 #: lane-change model needs the gain over a slower leader, not the last 0.1 km/h.
 DESIRED_SPEED_STEP = 0.1
-#: Log rows gathered before they go to the writer (one append per batch, not per step).
+#: Log rows gathered before they go to the log file (one append per batch, not per step).
 LOG_BATCH_ROWS = 10_000
-#: Columns of the controller's log (one row per plugin truck and step), see :class:`ControlLog`.
-CONTROL_LOG_COLUMNS: dict[str, str] = {
-    "step": "int32",
-    "vehicle_id": "string",
-    "full_throttle": "bool",
-    "stalled": "bool",
-    "engine_brake_kw": "float64",
-    "service_brake_kw": "float64",
-}
 
 
 class TruckController:
@@ -73,8 +63,8 @@ class TruckController:
         SUMO step length [s].
     ballistic : bool
         Whether SUMO uses the ballistic position update.
-    log : TraceWriter or None
-        Receives one row per truck and step (:data:`CONTROL_LOG_COLUMNS`), in batches of
+    log : ControlLogWriter or None
+        Receives one record per truck and step (:mod:`hvsumo.control_log`), in batches of
         :data:`LOG_BATCH_ROWS`; call :meth:`flush_log` after the last step.
     descent_speed : float
         Heavy vehicles' speed on a downgrade [m/s]: there a truck holds at most this (and its
@@ -90,7 +80,7 @@ class TruckController:
     """
 
     def __init__(self, sim, trucks: dict[str, TruckSpec], step_s: float,
-                 ballistic: bool = False, log: TraceWriter | None = None,
+                 ballistic: bool = False, log: ControlLogWriter | None = None,
                  descent_speed: float = np.inf):
         self.sim, self.step_s, self.ballistic, self.log = sim, step_s, ballistic, log
         self.descent_speed = descent_speed
@@ -105,6 +95,7 @@ class TruckController:
         self._index = np.zeros(0, np.intp)        # truck type of each controlled vehicle
         self._slot = np.zeros(0, np.int32)        # its place in self._log_ids
         self._log_ids: list[str] = []             # every truck controlled so far
+        self._ids_logged = 0                      # of them, in the log's ids already
         self._command = np.zeros(0)               # last commanded speed [m/s]
         self._desired = np.zeros(0)               # last desired speed told to SUMO [m/s]
         self._taken = None                        # (coefficients, max speeds) of self.ids
@@ -208,15 +199,11 @@ class TruckController:
         """Hand the log rows gathered since the last call to the log writer (call at the end)."""
         if not self._pending:
             return
-        step, slot, full_throttle, stalled, engine_kw, service_kw = zip(*self._pending,
-                                                                         strict=True)
+        records = np.empty(self._pending_rows, CONTROL_LOG_RECORD)
+        for name, parts in zip(CONTROL_LOG_RECORD.names, zip(*self._pending, strict=True),
+                               strict=True):
+            records[name] = np.concatenate(parts)
         self._pending, self._pending_rows = [], 0
-        # the ids as a dictionary array over the trucks controlled so far: no string per row
-        self.log.append({"step": np.concatenate(step),
-                         "vehicle_id": pa.DictionaryArray.from_arrays(
-                             np.concatenate(slot), pa.array(self._log_ids, pa.string())),
-                         "full_throttle": np.concatenate(full_throttle),
-                         "stalled": np.concatenate(stalled),
-                         "engine_brake_kw": np.concatenate(engine_kw),
-                         "service_brake_kw": np.concatenate(service_kw)})
+        self.log.append(records, self._log_ids[self._ids_logged:])
+        self._ids_logged = len(self._log_ids)
 

@@ -26,7 +26,6 @@ sums, so it does not grow with the simulated duration.
 from __future__ import annotations
 
 import zlib
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,35 +106,6 @@ def _float(table: pa.Table, name: str) -> np.ndarray:
     return table.column(name).to_numpy().astype(np.float64)
 
 
-class ControlLogReader:
-    """The controller's log, read in step order as the FCD chunks ask for it.
-
-    Parameters
-    ----------
-    batches : iterator of pyarrow.RecordBatch
-        The log's rows (:data:`~hvsumo.control.CONTROL_LOG_COLUMNS`) in step order.
-    """
-
-    def __init__(self, batches: Iterator[pa.RecordBatch]):
-        self._batches = batches
-        self._held: pa.Table | None = None
-
-    def until(self, last_step: int) -> pa.Table | None:
-        """The rows of every step ≤ *last_step* not yet returned."""
-        parts = [] if self._held is None else [self._held]
-        self._held = None
-        for batch in self._batches:
-            parts.append(pa.Table.from_batches([batch]))
-            if len(batch) and batch.column("step")[-1].as_py() > last_step:
-                break
-        if not parts:
-            return None
-        table = pa.concat_tables(parts)
-        split = int(np.searchsorted(table.column("step").to_numpy(), last_step, side="right"))
-        self._held = table.slice(split)
-        return table.slice(0, split)
-
-
 class RunPasses:
     """The passes of one run, fed chunk by chunk (see the module notes).
 
@@ -198,8 +168,10 @@ class RunPasses:
         self._descent_code: int | None = None       # the descent reference's vehicle code
         self._vehicles = VehicleCodes()
 
-    def add(self, chunk: pa.Table, control: pa.Table | None) -> None:
-        """One chunk of whole steps of the FCD, and the controller's log of those steps."""
+    def add(self, chunk: pa.Table, control: np.ndarray | None = None,
+            control_ids: list[str] = ()) -> None:
+        """One chunk of whole steps of the FCD, and the controller's log records of those
+        steps (:class:`~hvsumo.control_log.ControlLogReader`) with the trucks' ids by slot."""
         step_times = np.unique(chunk.column("timestep_time").to_numpy())
         if chunk.column("vehicle_id").null_count:  # the row of a step without vehicles
             chunk = chunk.filter(pc.is_valid(chunk.column("vehicle_id")))
@@ -244,7 +216,7 @@ class RunPasses:
         if controlled.any():
             rows = np.flatnonzero(controlled)
             logged = _join_log(np.rint(time_s[rows] / self.step_s).astype(np.int64),
-                               vehicle[rows], control, self._vehicles)
+                               vehicle[rows], control, self._vehicles.lookup(control_ids))
             full_throttle[rows], stalled[rows] = logged["full_throttle"], logged["stalled"]
             engine_kw[rows], service_kw[rows] = logged["engine_brake_kw"], \
                 logged["service_brake_kw"]
@@ -419,27 +391,27 @@ class EngineBrakeNoise:
     seed: int = 0
 
 
-def _join_log(step: np.ndarray, vehicle: np.ndarray, log: pa.Table | None,
-              codes: VehicleCodes) -> dict[str, np.ndarray]:
-    """The controller's log columns (full_throttle, stalled, engine_brake_kw,
-    service_brake_kw) for each (step, vehicle code) row; False and 0 where the log has no row
+def _join_log(step: np.ndarray, vehicle: np.ndarray, log: np.ndarray | None,
+              slot_vehicle: np.ndarray) -> dict[str, np.ndarray]:
+    """The controller's log values (full_throttle, stalled, engine_brake_kw, service_brake_kw)
+    for each (step, vehicle code) row, from its records (:mod:`hvsumo.control_log`) and the
+    vehicle code of each slot (−1: not seen in the FCD); False and 0 where the log has no row
     (the truck had not yet been seen by the controller)."""
     n = len(step)
     names = ("full_throttle", "stalled", "engine_brake_kw", "service_brake_kw")
-    if log is None or log.num_rows == 0:
-        return {c: np.zeros(n, bool if c in names[:2] else float) for c in names}
-    index, dictionary = _dictionary(log.column("vehicle_id"))
-    log_vehicle = codes.lookup(dictionary.to_pylist())[index]
+    empty = {c: np.zeros(n, bool if c in names[:2] else float) for c in names}
+    if log is None or not len(log):
+        return empty
+    log_vehicle = slot_vehicle[log["slot"]]
     known = np.flatnonzero(log_vehicle >= 0)  # (a truck the FCD has not shown: no row asks)
-    width = len(codes)
+    if not len(known):
+        return empty
+    width = max(int(vehicle.max()), int(log_vehicle.max())) + 1
     key = step * width + vehicle
-    log_key = log.column("step").to_numpy().astype(np.int64)[known] * width + log_vehicle[known]
+    log_key = log["step"][known].astype(np.int64) * width + log_vehicle[known]
     order = np.argsort(log_key, kind="stable")
     log_key = log_key[order]
-    if not len(log_key):
-        return {c: np.zeros(n, bool if c in names[:2] else float) for c in names}
     at = np.minimum(np.searchsorted(log_key, key), len(log_key) - 1)
     found = log_key[at] == key
     rows = known[order[at]]
-    return {c: np.where(found, log.column(c).to_numpy(zero_copy_only=False)[rows],
-                        False if c in names[:2] else 0.0) for c in names}
+    return {c: np.where(found, log[c][rows], False if c in names[:2] else 0.0) for c in names}

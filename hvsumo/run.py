@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 from hvsumo import __version__
 from hvsumo.allocator import release_free_memory, return_large_blocks
+from hvsumo.control_log import ControlLogReader, ids_path
 from hvsumo.errors import InputError
 from hvsumo.fcd import fcd_options
 from hvsumo.figure_process import FigureProcess
@@ -45,7 +46,7 @@ PASS_CHUNK_ROWS = 50_000
 #: Figure 1's file name (drawn while SUMO steps, into ``sumo/``, then moved beside the rest).
 FIGURE_1 = "fig1_levels_vs_speed.png"
 #: SUMO's FCD and the controller's log, in ``sumo/`` while the run reads them.
-FCD_FILE, CONTROL_LOG_FILE = "fcd.parquet", "control.parquet"
+FCD_FILE, CONTROL_LOG_FILE = "fcd.parquet", "control.log"
 #: The passes' glibc mmap threshold [bytes] and how often their heaps' free pages go back to the
 #: OS [chunks] (:mod:`hvsumo.allocator`): the mixed hour's passes took 4.8 s with 1 MiB and a
 #: trim after every chunk, 4.3 s with these, 4.2 s with neither (the fastest of 4 rounds each,
@@ -121,8 +122,9 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         with contextlib.nullcontext() if gui else StepChild(out / "sumo") as step_child:
             return _run(scenario, out, trucks, gui, progress, cache_dir, step_child)
     finally:  # read by the passes, or left by a stop or an error: not outputs
-        for name in (FCD_FILE, CONTROL_LOG_FILE, FIGURE_1):
-            (out / "sumo" / name).unlink(missing_ok=True)
+        for path in (out / "sumo" / FCD_FILE, out / "sumo" / CONTROL_LOG_FILE,
+                     ids_path(out / "sumo" / CONTROL_LOG_FILE), out / "sumo" / FIGURE_1):
+            path.unlink(missing_ok=True)
 
 
 def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool | None,
@@ -136,7 +138,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     spec = scenario.output
     metadata = run_metadata(scenario, trucks)
     fcd_path, log_path = sumo_dir / FCD_FILE, sumo_dir / CONTROL_LOG_FILE
-    for stale in (fcd_path, log_path):
+    for stale in (fcd_path, log_path, ids_path(log_path)):
         stale.unlink(missing_ok=True)
 
     receivers = None
@@ -170,11 +172,10 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         sumo_s = time.perf_counter() - started
         warm_up.join()
         import pyarrow.compute as pc
-        import pyarrow.parquet as pq
         from threadpoolctl import threadpool_limits
 
         from hvsumo.fcd import read_fcd
-        from hvsumo.passes import ControlLogReader, EngineBrakeNoise, RunPasses
+        from hvsumo.passes import EngineBrakeNoise, RunPasses
         from hvsumo.trace import POINT_SOURCE_COLUMNS, TraceWriter
 
         return_large_blocks(PASSES_MMAP_THRESHOLD_BYTES)  # large blocks back to the OS
@@ -194,8 +195,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
                                        scenario.engine_brake_share,
                                        scenario.engine_brake_delta_db, scenario.seed),
                                    receivers, receiver_stream)
-                log = ControlLogReader(pq.ParquetFile(log_path).iter_batches()
-                                       if log_path.exists() else iter(()))
+                log = ControlLogReader(log_path)
                 chunks = read_fcd(fcd_path, PASS_CHUNK_ROWS // (8 if spec.bands else 1)) \
                     if fcd_path.exists() else ()
                 for k, chunk in enumerate(chunks, 1):
@@ -206,7 +206,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
                         break
                     last = round(pc.max(chunk.column("timestep_time")).as_py()
                                  / scenario.step_s)
-                    passes.add(chunk, log.until(last))
+                    passes.add(chunk, log.until(last), log.ids)
                     if k % TRIM_EVERY_CHUNKS == 0:
                         release_free_memory()  # the chunks' pages, not a heap that grows
                 if partial:

@@ -4,7 +4,7 @@ SUMO steps with its native Parquet FCD output on while :class:`~hvsumo.control.T
 commands the plugin trucks and logs their flags. With libsumo, SUMO runs inside the process that
 imports it, and its Parquet FCD writer holds up to two of its row groups of 2^20 rows (about
 300 MB on a busy road); :class:`StepChild` therefore steps in a child process (``python -c``,
-which imports numpy, pyarrow and libsumo, not pandas), so that all of SUMO's memory goes back to
+which imports numpy and libsumo, not pyarrow or pandas), so that all of SUMO's memory goes back to
 the operating system when the child exits, before the passes read the FCD back. The GUI runs
 sumo-gui in its own process already (traci): :func:`step_sumo` steps it from this process.
 
@@ -30,8 +30,6 @@ from pathlib import Path
 from hvsumo.errors import InputError
 from hvsumo.processes import die_with_parent, end_child, read_result, start_child, write_result
 
-#: Rows of the controller's log per Parquet row group (its memory while SUMO steps).
-CONTROL_LOG_FLUSH_ROWS = 50_000
 #: How often the parent looks at its stop flag while the child steps [s].
 POLL_S = 0.05
 #: The child's code (:func:`hvsumo.processes.start_child`).
@@ -85,9 +83,9 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
     its trucks' flags to ``job.log_path``. Both files are closed (readable) on return, also
     after a stop.
     """
-    from hvsumo.control import CONTROL_LOG_COLUMNS, TruckController
+    from hvsumo.control import TruckController
+    from hvsumo.control_log import ControlLogWriter
     from hvsumo.simulation import restrict_heavy_vehicle_lanes, start
-    from hvsumo.trace import TraceWriter
 
     sim = start(job.command, job.gui)
     try:
@@ -101,8 +99,7 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
     clock = time.perf_counter
     try:
         with (_progress(job.duration_s, job.progress) as bar,
-              TraceWriter(job.log_path, flush_rows=CONTROL_LOG_FLUSH_ROWS,
-                          columns=CONTROL_LOG_COLUMNS) as log):
+              ControlLogWriter(job.log_path) as log):
             controller = TruckController(
                 sim, job.trucks, job.step_s, ballistic=job.ballistic, log=log,
                 descent_speed=job.descent_speed) if job.trucks is not None else None
@@ -137,8 +134,8 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
 
 
 class StepChild:
-    """A child process for :func:`step_sumo`, started ahead of its job: it imports numpy,
-    pyarrow and libsumo (about half a second) while the run builds its network, demand and
+    """A child process for :func:`step_sumo`, started ahead of its job: it imports numpy and
+    libsumo (about half a second) while the run builds its network, demand and
     receivers; *work_dir* holds its result file. A context manager (its exit ends a child that
     got no job: the run was refused before SUMO started)."""
 
@@ -207,7 +204,7 @@ def main(argv: list[str] | None = None) -> None:
     die_with_parent()
     import libsumo  # noqa: F401  (while the run prepares its job)
 
-    import hvsumo.control  # noqa: F401  (numpy, pyarrow)
+    import hvsumo.control  # noqa: F401  (numpy)
     import hvsumo.simulation  # noqa: F401
 
     data = sys.stdin.buffer.read()

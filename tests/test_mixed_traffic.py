@@ -12,10 +12,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from hvsumo.control_log import CONTROL_LOG_RECORD
 from hvsumo.dynamics import AccelerationCoefficients, stack_trucks
 from hvsumo.run import run_scenario
 from hvsumo.scenario import SCENARIO_DIR, load_scenario
-from hvsumo.stepping import CONTROL_LOG_FLUSH_ROWS
 from hvsumo.trace import read_trace, read_trace_metadata
 
 pytestmark = pytest.mark.sumo
@@ -166,19 +166,21 @@ def test_interrupted_run_leaves_a_readable_trace_and_a_partial_summary(tmp_path)
     proc = subprocess.Popen([sys.executable, "-m", "hvsumo.cli", "run", str(MIXED), "--out",
                              str(out), "--no-progress"], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
-    trace, log = out / "trace.parquet", out / "sumo" / "control.parquet"
+    trace, log = out / "trace.parquet", out / "sumo" / "control.log"
+    logged = 50_000  # truck rows in the controller's log before the stop
     deadline = time.time() + 120
-    while time.time() < deadline and not log.exists():
-        time.sleep(0.05)  # SUMO is stepping: the controller's log had its first flush
+    while time.time() < deadline and (
+            not log.exists() or log.stat().st_size < logged * CONTROL_LOG_RECORD.itemsize):
+        time.sleep(0.05)  # SUMO is stepping
     assert proc.poll() is None, proc.stderr.read()
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=60) == 130
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "partial" and summary["simulated_s"] < 3600
     # the passes ran over what SUMO had written up to the stop: at least the steps of the
-    # controller's first 50 000 truck rows (CONTROL_LOG_FLUSH_ROWS), and every vehicle in them
+    # controller's first 50 000 truck rows, and every vehicle in them
     df = read_trace(trace)
-    assert len(df) == summary["trace_rows"] > CONTROL_LOG_FLUSH_ROWS
+    assert len(df) == summary["trace_rows"] > logged
     assert df.time_s.max() <= summary["simulated_s"] + 1e-9
     assert read_trace_metadata(trace)["status"] == "partial"
     assert not list(out.glob("*.tmp*")) and "Traceback" not in proc.stderr.read()
