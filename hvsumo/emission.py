@@ -177,12 +177,6 @@ def _a_weighted_level(category: int, part: str, t: np.ndarray) -> np.ndarray:
     return to_level(to_energy(np.multiply.outer(t, slopes)) @ weights)
 
 
-def _octave_power(category: int, part: str, t: np.ndarray) -> np.ndarray:
-    """Σ_{i in octave k} 10^((a_i + b_i·t)/10) [pW], shape t.shape + (8,)."""
-    slopes, weights = _slope_groups(category, part, True)
-    return to_energy(np.multiply.outer(t, slopes)) @ weights
-
-
 def rolling_noise_level(speed: ArrayLike, axles: ArrayLike = 4, category: int = 3) -> np.ndarray:
     """A-weighted rolling-noise sound power level L_WA,rolling [dB(A)] (the paper's Eq. 1).
 
@@ -260,7 +254,8 @@ def engine_noise_spectrum() -> np.ndarray:
     return _engine_noise_spectrum().copy()
 
 
-def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False, engine_brake_db=None):
+def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False, engine_brake_db=None,
+                   octaves: bool = False):
     """Rolling, engine and total L_WA [dB(A)] of a mix of vehicles (and per-band L_W [dB]).
 
     Heavy vehicles: Nord2000 category 3 rolling with the axle term (paper Eq. 1); engine noise
@@ -287,6 +282,9 @@ def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False, engine
     engine_brake_db : numpy.ndarray, optional
         Where > 0, a loud engine brake works: the engine level is the Nord2000 propulsion level
         at that speed plus this [dB] (ΔL_eb, about 10 dB: NZ Transport Agency), load ignored.
+    octaves : bool
+        Also return the octave-band sound powers of :func:`octave_sound_power`, from the same
+        band sums (each speed's powers 10^(b_g·t/10) computed once for both).
 
     Returns
     -------
@@ -294,37 +292,53 @@ def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False, engine
         L_WA [dB(A) re 1 pW], shape (n,); total is their energetic sum.
     bands : numpy.ndarray or None
         Total L_W per third-octave band [dB re 1 pW], shape (n, 27), if *bands*.
+    rolling_w, engine_w : numpy.ndarray
+        With *octaves* only: sound power per octave band 63 Hz – 8 kHz [pW], shape (n, 8).
+
+    Notes
+    -----
+    Evaluated without forming the 27 bands (unless *bands*): per category and part, the bands
+    are grouped by their slope (:func:`rolling_noise_level`), and one product with the groups'
+    weights gives the A-weighted total and, with *octaves*, the octave sums.
     """
     speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
     axles = np.broadcast_to(np.asarray(axles, float), speed.shape)
     load = np.broadcast_to(np.clip(np.asarray(engine_load, float), 0.0, 1.0), speed.shape)
-    light = ~heavy
-    rolling, engine = np.empty(speed.shape), np.empty(speed.shape)
-    rolling[heavy] = rolling_noise_level(speed[heavy], axles[heavy], 3)
-    rolling[light] = rolling_noise_level(speed[light], category=1)
-    engine[heavy] = propulsion_noise_level(speed[heavy], 3)
-    engine[light] = propulsion_noise_level(speed[light], 1)
     brake = (np.zeros(speed.shape) if engine_brake_db is None
              else np.broadcast_to(np.asarray(engine_brake_db, float), speed.shape))
-    braking = brake > 0
+    light, braking = ~heavy, brake > 0
+    t = np.log10(np.maximum(speed, MIN_ROLLING_SPEED) / REFERENCE_SPEED)  # Eq. (3.1)
+    s = (speed - REFERENCE_SPEED) / REFERENCE_SPEED                      # Eq. (3.3)
+    width = 1 + N_BANDS if octaves else 1  # column 0: A-weighted; then the octaves
+    rolling_s, part_s = np.empty(speed.shape + (width,)), np.empty(speed.shape + (width,))
+    rolling_s[heavy] = _band_sums(3, "rolling", t[heavy], width) * (axles[heavy] / 4.0)[:, None]
+    rolling_s[light] = _band_sums(1, "rolling", t[light], width)
+    part_s[heavy] = _band_sums(3, "propulsion", s[heavy], width)
+    part_s[light] = _band_sums(1, "propulsion", s[light], width)
+    rolling, part = to_level(rolling_s[:, 0]), to_level(part_s[:, 0])
     w = np.where(heavy & ~braking, load, 0.0)
-    part = engine
-    engine = to_level((1 - w) * to_energy(part) + w * to_energy(engine_noise_level()))
+    engine = to_level((1 - w) * part_s[:, 0] + w * to_energy(engine_noise_level()))
     engine[w == 1.0] = engine_noise_level()  # at full throttle exactly the TNM level
     engine[braking] = part[braking] + brake[braking]
     total = energetic_sum(np.stack([rolling, engine]), axis=0)
-    if not bands:
-        return rolling, engine, total, None
-    rolling_b = np.empty(speed.shape + (27,))
-    part_b = np.empty(speed.shape + (27,))
-    rolling_b[heavy] = rolling_noise_spectrum(speed[heavy], axles[heavy], 3)
-    rolling_b[light] = rolling_noise_spectrum(speed[light], category=1)
-    part_b[heavy] = propulsion_noise_spectrum(speed[heavy], 3)
-    part_b[light] = propulsion_noise_spectrum(speed[light], 1)
-    w = w[:, None]
-    engine_b = to_level((1 - w) * to_energy(part_b) + w * to_energy(_engine_noise_spectrum()))
-    engine_b[braking] = part_b[braking] + brake[braking][:, None]
-    return rolling, engine, total, energetic_sum(np.stack([rolling_b, engine_b]), axis=0)
+    spectrum = None
+    if bands:
+        rolling_b = np.empty(speed.shape + (27,))
+        part_b = np.empty(speed.shape + (27,))
+        rolling_b[heavy] = rolling_noise_spectrum(speed[heavy], axles[heavy], 3)
+        rolling_b[light] = rolling_noise_spectrum(speed[light], category=1)
+        part_b[heavy] = propulsion_noise_spectrum(speed[heavy], 3)
+        part_b[light] = propulsion_noise_spectrum(speed[light], 1)
+        wb = w[:, None]
+        engine_b = to_level((1 - wb) * to_energy(part_b) + wb * to_energy(_engine_noise_spectrum()))
+        engine_b[braking] = part_b[braking] + brake[braking][:, None]
+        spectrum = energetic_sum(np.stack([rolling_b, engine_b]), axis=0)
+    if not octaves:
+        return rolling, engine, total, spectrum
+    part_w = part_s[:, 1:]
+    engine_w = (1.0 - w[:, None]) * part_w + w[:, None] * _engine_octave_power()
+    engine_w[braking] = part_w[braking] * to_energy(brake[braking])[:, None]
+    return rolling, engine, total, spectrum, rolling_s[:, 1:], engine_w
 
 
 def octave_sound_power(speed, heavy, axles, engine_load, engine_brake_db=None):
@@ -348,23 +362,24 @@ def octave_sound_power(speed, heavy, axles, engine_load, engine_brake_db=None):
         Unweighted sound power per octave band W_k = 10^(L_W,k/10) [pW], shape (n, 8), in the
         order of :data:`~hvsumo.octaves.OCTAVE_BANDS_HZ`.
     """
-    speed, heavy = np.asarray(speed, float), np.asarray(heavy, bool)
-    axles = np.broadcast_to(np.asarray(axles, float), speed.shape)
-    load = np.broadcast_to(np.clip(np.asarray(engine_load, float), 0.0, 1.0), speed.shape)
-    brake = (np.zeros(speed.shape) if engine_brake_db is None
-             else np.broadcast_to(np.asarray(engine_brake_db, float), speed.shape))
-    light, braking = ~heavy, brake > 0
-    t = np.log10(np.maximum(speed, MIN_ROLLING_SPEED) / REFERENCE_SPEED)  # Eq. (3.1)
-    s = (speed - REFERENCE_SPEED) / REFERENCE_SPEED                      # Eq. (3.3)
-    rolling, part = np.empty(speed.shape + (N_BANDS,)), np.empty(speed.shape + (N_BANDS,))
-    rolling[heavy] = _octave_power(3, "rolling", t[heavy]) * (axles[heavy] / 4.0)[:, None]
-    rolling[light] = _octave_power(1, "rolling", t[light])
-    part[heavy] = _octave_power(3, "propulsion", s[heavy])
-    part[light] = _octave_power(1, "propulsion", s[light])
-    w = np.where(heavy & ~braking, load, 0.0)[:, None]
-    engine = (1.0 - w) * part + w * _engine_octave_power()
-    engine[braking] = part[braking] * to_energy(brake[braking])[:, None]
-    return rolling, engine
+    speed = np.atleast_1d(np.asarray(speed, float))
+    return vehicle_levels(speed, heavy, axles, engine_load, engine_brake_db=engine_brake_db,
+                          octaves=True)[4:]
+
+
+def _band_sums(category: int, part: str, t: np.ndarray, width: int) -> np.ndarray:
+    """Σ_i w_i·10^((a_i + b_i·t)/10) by slope group (:func:`_slope_groups`), shape
+    t.shape + (width,): column 0 with the A-weighting [pW], then (width 9) per octave [pW]."""
+    slopes, weights = _band_weights(category, part)
+    return to_energy(np.multiply.outer(t, slopes)) @ weights[:, :width]
+
+
+@cache
+def _band_weights(category: int, part: str) -> tuple[np.ndarray, np.ndarray]:
+    """(the distinct slopes b_g, their weights C_g: column 0 A-weighted, then per octave)."""
+    slopes, a_weighted = _slope_groups(category, part, False)
+    _, octaves = _slope_groups(category, part, True)
+    return slopes, np.column_stack([a_weighted, octaves])
 
 
 @cache

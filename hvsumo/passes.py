@@ -11,7 +11,8 @@ steps (:func:`hvsumo.fcd.read_fcd`), never per step in Python. Per chunk, :class
 3. engine load: 1 where the truck is at full throttle, else the tractive force used over the
    full-throttle force from SUMO's speed, slope and acceleration
    (:func:`~hvsumo.dynamics.engine_load`); 0 for cars and SUMO-driven trucks;
-4. rolling, engine and total L_WA (and bands) with :func:`~hvsumo.emission.vehicle_levels`
+4. rolling, engine and total L_WA (and bands, and the receivers' octave powers from the same band
+   sums) with :func:`~hvsumo.emission.vehicle_levels`
    (or, with ``[emission] model = "cnossos"``, what
    :func:`~hvsumo.emission.cnossos_vehicle_levels` computes, from octave powers that the
    receivers use too; its "engine" is CNOSSOS-EU's propulsion noise);
@@ -38,7 +39,6 @@ from hvsumo.emission import (
     band_frequencies,
     cnossos_octave_sound_power,
     octave_power_levels,
-    octave_sound_power,
     vehicle_levels,
 )
 from hvsumo.fcd import base_type
@@ -237,12 +237,13 @@ class RunPasses:
             rolling_w, engine_w = cnossos_octave_sound_power(
                 speed, heavy, axles, slope, em.temperature_c, em.coefficients, brake_db)
             rolling, engine, total, bands = octave_power_levels(rolling_w, engine_w, self.bands)
+        elif self.receivers is not None:  # the levels and the receivers' octave powers
+            rolling, engine, total, bands, rolling_w, engine_w = vehicle_levels(
+                speed, heavy, axles, load, self.bands, brake_db, octaves=True)
         else:
             rolling, engine, total, bands = vehicle_levels(speed, heavy, axles, load,
                                                            self.bands, brake_db)
         if self.receivers is not None:
-            if em.model != "cnossos":
-                rolling_w, engine_w = octave_sound_power(speed, heavy, axles, load, brake_db)
             self._receivers(step_times, time_s, chainage, south, kind, id_values, rolling_w,
                             engine_w, engine_brake)
 
