@@ -39,7 +39,6 @@ from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
-import sumolib
 from numpy.typing import ArrayLike
 
 from hvsumo.errors import InputError, describe
@@ -192,6 +191,8 @@ class NetworkLayout:
         net_path = Path(net_path)
         if not net_path.is_file():
             raise InputError("network file not found; expected a SUMO .net.xml", str(net_path))
+        import sumolib.net  # here: sumolib brings pyproj (0.1 s) the run's start can do without
+
         try:
             net = sumolib.net.readNet(str(net_path), withInternal=True)
         except Exception as err:  # sumolib raises SAX, Key and Value errors on foreign XML

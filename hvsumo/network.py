@@ -42,7 +42,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import sumolib
 from numpy.typing import ArrayLike
 
 from hvsumo.errors import InputError, SimulationError
@@ -271,6 +270,8 @@ def run_netconvert(arguments: Sequence[str], cwd: str | Path | None = None) -> l
 
 def _check_built(net_path: Path, edges: list[_EdgeSpec], lanes: int, speed: float) -> None:
     """Make sure netconvert kept the geometry: edges, lanes, speeds, end z and 3-D lengths."""
+    import sumolib.net  # here: sumolib brings pyproj (0.1 s)
+
     net = sumolib.net.readNet(str(net_path))
     built = sorted(e.getID() for e in net.getEdges(withInternal=False))
     expected = sorted(e.id for e in edges)

@@ -75,6 +75,7 @@ def _strings(indices: np.ndarray, dictionary: pa.Array) -> pa.DictionaryArray:
 #: The strings of the direction and dominant columns, by index (south, engine dominated).
 DIRECTIONS = pa.array(["north", "south"], pa.string())
 DOMINANT = pa.array(["rolling", "engine"], pa.string())
+DIRECTION_NAMES = np.array(["north", "south"], dtype=object)
 
 
 class VehicleCodes:
@@ -262,7 +263,7 @@ class RunPasses:
             columns.update(zip(self._band_names, bands.T, strict=True))
         self.trace.append(columns)
         self.stats.add_step(vehicle, time_s, id_values, vehicle_type, controlled, speed, stalled,
-                            np.where(south, "south", "north").astype(object),
+                            DIRECTION_NAMES[south.view(np.int8)],
                             engine_kw * self.step_s, service_kw * self.step_s)
 
         on_road = np.isfinite(chainage)

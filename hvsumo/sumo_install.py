@@ -5,8 +5,6 @@ from __future__ import annotations
 import importlib.metadata
 import os
 
-import sumolib
-
 from hvsumo.errors import SimulationError
 
 
@@ -29,6 +27,8 @@ def sumo_binary(name: str) -> str:
             return candidate
     except (ImportError, AttributeError):
         pass
+    import sumolib  # only for a SUMO outside the wheel (sumolib brings pyproj: 0.1 s)
+
     candidate = sumolib.checkBinary(name)
     if os.path.isfile(candidate):
         return candidate
@@ -40,6 +40,8 @@ def sumo_version() -> str:
     try:
         return importlib.metadata.version("eclipse-sumo")
     except importlib.metadata.PackageNotFoundError:
+        import sumolib.version
+
         return sumolib.version.gitDescribe()
 
 
