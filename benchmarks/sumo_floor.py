@@ -81,6 +81,9 @@ def main() -> None:
           f"{1e6 * per_sumo:5.1f} µs per vehicle-step (SUMO drives the trucks: fewer steps)")
     print(f"ratio per vehicle-step: {per_hvsumo / per_sumo:.2f} (target ≤ 2.5); per run: "
           f"{hvsumo_wall / sumo_wall:.2f}")
+    paired = [hv / rows / (bare / bare_rows) for hv, _, bare, bare_rows in rounds]
+    print(f"each round's ratio per vehicle-step (hvsumo and bare SUMO run one after the other): "
+          f"{', '.join(f'{r:.2f}' for r in paired)}; median {np.median(paired):.2f}")
     run_wall = float(np.median([r[1]["wall_s"] for r in rounds]))
     print(f"without hvsumo's fixed costs (Python start-up, network, figures: they do not grow "
           f"with the traffic), SUMO start to the end of the passes: {run_wall:.1f} s, "

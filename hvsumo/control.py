@@ -88,9 +88,12 @@ class TruckController:
         specs = list(trucks.values())
         self._coefficients = DriveCoefficients.of(stack_trucks(specs)) if specs else None
         self._max_speed = np.array([s.max_speed for s in specs])
-        # crawl speed capped at the limiter, per truck type and grade of DESIRED_GRADES
-        self._crawl_table = np.array([np.minimum(crawl_speed(s, DESIRED_GRADES), s.max_speed)
-                                      for s in specs]).reshape(len(specs), len(DESIRED_GRADES))
+        # crawl speed capped at the limiter, per truck type and grade of DESIRED_GRADES, read
+        # flat; each type's row ends with its last value once more (the upper neighbour of the
+        # last grade, so that no index is clipped)
+        table = np.array([np.minimum(crawl_speed(s, DESIRED_GRADES), s.max_speed)
+                          for s in specs]).reshape(len(specs), len(DESIRED_GRADES))
+        self._crawl_table = np.concatenate([table, table[:, -1:]], axis=1).ravel()
         self.ids: list[str] = []
         self._index = np.zeros(0, np.intp)        # truck type of each controlled vehicle
         self._slot = np.zeros(0, np.int32)        # its place in self._log_ids
@@ -98,7 +101,7 @@ class TruckController:
         self._ids_logged = 0                      # of them, in the log's ids already
         self._command = np.zeros(0)               # last commanded speed [m/s]
         self._desired = np.zeros(0)               # last desired speed told to SUMO [m/s]
-        self._taken = None                        # (coefficients, max speeds) of self.ids
+        self._taken = None                        # (coefficients, max speeds, table rows)
         self._pending: list[tuple] = []           # log rows not yet handed to the writer
         self._pending_rows = 0
 
@@ -143,8 +146,9 @@ class TruckController:
         grade = np.tan(np.radians(np.fromiter(map(v_api.getSlope, ids), float, n)))
         index = self._index
         if self._taken is None:  # the trucks' coefficients, taken again when they change
-            self._taken = (self._coefficients.take(index), self._max_speed[index])
-        coefficients, max_speed = self._taken
+            self._taken = (self._coefficients.take(index), self._max_speed[index],
+                           index * (len(DESIRED_GRADES) + 1))
+        coefficients, max_speed, table_row = self._taken
         downhill = grade < 0
         any_downhill = bool(downhill.any())
         target = np.where(downhill, self.descent_speed, np.inf) if any_downhill else np.inf
@@ -157,12 +161,12 @@ class TruckController:
         else:  # the same as drive_step where no truck is on a downgrade, and cheaper
             v_next, needs_throttle = full_throttle_step(coefficients.motion, speed, grade,
                                                         self.step_s, max_speed, self.ballistic)
-            engine_kw = service_kw = np.zeros(n)
+            engine_kw = service_kw = None  # (no braking: zeros in the log)
         held_back = speed < self._command - HELD_BACK_TOLERANCE
         # SUMO's lane-change model judges the speed gain of another lane against the vehicle's
         # desired speed (its maxSpeed): the speed this truck would settle at on this grade at
         # full throttle (its crawl speed, at least its next command, at most its limiter)
-        desired = np.maximum(v_next, np.minimum(self._desired_speed(index, grade), target))
+        desired = np.maximum(v_next, np.minimum(self._desired_speed(table_row, grade), target))
         # told again when it moved by more than DESIRED_SPEED_STEP, or the command would pass
         # the value SUMO has (its maxSpeed caps the speed)
         retell = (np.abs(desired - self._desired) > DESIRED_SPEED_STEP) | (v_next > self._desired)
@@ -173,36 +177,42 @@ class TruckController:
         self._command = v_next
         if self.log is not None:
             step = round(self.sim.simulation.getTime() / self.step_s) - 1
-            # stalled: standing, and the engine cannot pull it away on this grade
-            self._pending.append((np.full(n, step, np.int32), self._slot,
-                                  needs_throttle & ~held_back,
-                                  (speed < STALL_SPEED) & (v_next <= speed),
+            # the flags are derived in flush_log, over the batch: fewer numpy calls per step
+            self._pending.append((step, self._slot, speed, v_next, needs_throttle, held_back,
                                   engine_kw, service_kw))
             self._pending_rows += n
             if self._pending_rows >= LOG_BATCH_ROWS:
                 self.flush_log()
         return n
 
-    def _desired_speed(self, index: np.ndarray, grade: np.ndarray) -> np.ndarray:
-        """min(crawl speed on *grade*, limiter) of each truck [m/s], from the per-type table."""
-        last = len(DESIRED_GRADES) - 1
+    def _desired_speed(self, table_row: np.ndarray, grade: np.ndarray) -> np.ndarray:
+        """min(crawl speed on *grade*, limiter) of each truck [m/s], from the per-type table
+        (*table_row*: where each truck's type starts in it)."""
         position = np.minimum(np.maximum((grade - DESIRED_GRADES[0]) / DESIRED_GRADE_STEP, 0),
-                              last)
+                              len(DESIRED_GRADES) - 1)
         low = position.astype(np.intp)  # floor: position ≥ 0
         w = position - low
-        row = index * len(DESIRED_GRADES) + low  # into the flat table
-        table = self._crawl_table.ravel()
-        return (1 - w) * table[row] + w * table[np.minimum(row + 1, index * len(DESIRED_GRADES)
-                                                                 + last)]
+        at = table_row + low
+        table = self._crawl_table
+        return (1 - w) * table[at] + w * table[at + 1]
 
     def flush_log(self) -> None:
         """Hand the log rows gathered since the last call to the log writer (call at the end)."""
         if not self._pending:
             return
+        step, slot, speed, v_next, needs_throttle, held_back, engine_kw, service_kw = zip(
+            *self._pending, strict=True)
+        counts = [len(s) for s in slot]
+        speed, v_next = np.concatenate(speed), np.concatenate(v_next)
         records = np.empty(self._pending_rows, CONTROL_LOG_RECORD)
-        for name, parts in zip(CONTROL_LOG_RECORD.names, zip(*self._pending, strict=True),
-                               strict=True):
-            records[name] = np.concatenate(parts)
+        records["step"] = np.repeat(step, counts)
+        records["slot"] = np.concatenate(slot)
+        records["full_throttle"] = np.concatenate(needs_throttle) & ~np.concatenate(held_back)
+        # stalled: standing, and the engine cannot pull it away on this grade
+        records["stalled"] = (speed < STALL_SPEED) & (v_next <= speed)
+        for name, parts in (("engine_brake_kw", engine_kw), ("service_brake_kw", service_kw)):
+            records[name] = np.concatenate([np.zeros(k) if p is None else p
+                                            for p, k in zip(parts, counts, strict=True)])
         self._pending, self._pending_rows = [], 0
         self.log.append(records, self._log_ids[self._ids_logged:])
         self._ids_logged = len(self._log_ids)

@@ -74,7 +74,8 @@ def read_fcd(path: str | Path, chunk_rows: int = 200_000) -> Iterator[pa.Table]:
     """SUMO's Parquet FCD at *path* as tables of whole steps, about *chunk_rows* rows each.
 
     The file is read page by page through a buffer of :data:`READ_BUFFER_BYTES` per column,
-    in this thread: memory holds one chunk, the rows of one step held over and the pages being
+    its columns decoded side by side in Arrow's threads (the mixed hour's FCD: 0.07 s against
+    0.15 s in one): memory holds one chunk, the rows of one step held over and the pages being
     decoded, not whole column chunks of SUMO's row groups (2^20 rows), whatever the file's size.
     """
     import pyarrow.parquet as pq
@@ -82,7 +83,7 @@ def read_fcd(path: str | Path, chunk_rows: int = 200_000) -> Iterator[pa.Table]:
     parquet = pq.ParquetFile(path, pre_buffer=False, buffer_size=READ_BUFFER_BYTES)
     present = [c for c in FCD_COLUMNS if c in parquet.schema_arrow.names]
     yield from iter_steps(parquet.iter_batches(batch_size=chunk_rows, columns=present,
-                                               use_threads=False), "timestep_time")
+                                               use_threads=True), "timestep_time")
 
 
 def base_type(type_ids: pa.Array) -> list[str]:
