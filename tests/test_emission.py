@@ -146,3 +146,31 @@ def test_octave_sound_power_is_the_octave_sum_of_the_third_octave_bands():
     # < 0.05 dB: octaves.py)
     from hvsumo.octaves import octave_a_weighted_total
     assert octave_a_weighted_total(to_level(engine[0])) == pytest.approx(111.64, abs=0.05)
+
+
+def test_levels_with_octaves_are_the_levels_and_the_octave_powers():
+    # issue 9: the passes with receivers take the levels and the octave powers from one call
+    # (vehicle_levels(octaves=True), the band sums shared): the same levels as without octaves
+    # and as the per-part functions (paper Eqs. 1, 2), the same powers as octave_sound_power
+    from hvsumo.emission import engine_noise_level, octave_sound_power, vehicle_levels
+
+    rng = np.random.default_rng(9)
+    n = 2000
+    v = rng.uniform(0.0, 35.0, n)
+    heavy = rng.random(n) < 0.4
+    axles = rng.choice([3.0, 6.0, 9.0, 11.0], n)
+    load = rng.uniform(0.0, 1.0, n)
+    load[::7] = 1.0
+    brake = np.where(rng.random(n) < 0.1, 10.0, 0.0)
+    with_octaves = vehicle_levels(v, heavy, axles, load, False, brake, octaves=True)
+    without = vehicle_levels(v, heavy, axles, load, False, brake)
+    for a, b in zip(with_octaves[:3], without[:3], strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+    assert with_octaves[3] is None and without[3] is None
+    rolling = np.where(heavy, rolling_noise_level(v, axles, 3), rolling_noise_level(v, category=1))
+    np.testing.assert_allclose(with_octaves[0], rolling, rtol=0, atol=1e-12)
+    full = heavy & (load == 1.0) & (brake == 0)
+    assert (with_octaves[1][full] == engine_noise_level()).all()  # exactly TNM's level
+    for a, b in zip(with_octaves[4:], octave_sound_power(v, heavy, axles, load, brake),
+                    strict=True):
+        np.testing.assert_array_equal(a, b)
