@@ -336,7 +336,10 @@ def vehicle_levels(speed, heavy, axles, engine_load, bands: bool = False, engine
     if not octaves:
         return rolling, engine, total, spectrum
     part_w = part_s[:, 1:]
-    engine_w = (1.0 - w[:, None]) * part_w + w[:, None] * _engine_octave_power()
+    engine_w = part_w.copy()  # load 0 (cars, coasting): the part-load powers as they are
+    loaded = w > 0
+    engine_w[loaded] = ((1.0 - w[loaded, None]) * part_w[loaded]
+                        + w[loaded, None] * _engine_octave_power())
     engine_w[braking] = part_w[braking] * to_energy(brake[braking])[:, None]
     return rolling, engine, total, spectrum, rolling_s[:, 1:], engine_w
 

@@ -219,7 +219,9 @@ class ReceiverPass:
         position = np.clip(np.rint(chainage_m[rows] / TABLE_STEP_M).astype(np.intp), 0,
                            len(self.positions) - 1)
         # (row, band, part): the rolling and engine sound power
-        power = np.stack([rolling_w[rows], engine_w[rows]], axis=-1).astype(np.float32)
+        parts = (rolling_w, engine_w) if len(rows) == len(chainage_m) else \
+            (rolling_w[rows], engine_w[rows])  # (all rows, unless some are off the road)
+        power = np.stack(parts, axis=-1, dtype=np.float32)
         received = np.zeros((len(rows), n_rec, 2), np.float32)  # (row, receiver, part)
         for direction, table in self._tables.items():
             mine = np.flatnonzero(south[rows] if direction == "south" else ~south[rows])
