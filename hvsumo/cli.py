@@ -208,5 +208,17 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def console_main() -> None:
+    """The ``hvsumo`` command: :func:`main`, and after ``hvsumo run`` (every output closed and
+    renamed by then) an exit without Python's teardown of pandas, matplotlib and GDAL, which
+    took 0.2 s of the mixed hour's 10.7 s."""
+    status = main()
+    if sys.argv[1:2] == ["run"]:
+        from hvsumo.processes import exit_at_once
+
+        exit_at_once(status)
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()

@@ -17,7 +17,14 @@ import subprocess
 import sys
 from pathlib import Path
 
-from hvsumo.processes import die_with_parent, end_child, read_result, start_child, write_result
+from hvsumo.processes import (
+    die_with_parent,
+    end_child,
+    exit_at_once,
+    read_result,
+    start_child,
+    write_result,
+)
 
 #: The child's code.
 CHILD_CODE = "from hvsumo.figure_process import main; main()"
@@ -89,3 +96,4 @@ def main() -> None:
             drawn.append(draw(*args))
 
     write_result(Path(sys.argv[1]), draw_all)
+    exit_at_once()  # every figure is written: the run need not wait for matplotlib's teardown

@@ -75,6 +75,15 @@ def write_result(path: Path, run) -> None:
     os.replace(tmp, path)
 
 
+def exit_at_once(status: int = 0) -> None:
+    """End this process now, without Python's teardown of its modules (pandas, matplotlib,
+    GDAL, libsumo: 0.1–0.2 s a process, which the run would wait for). Only once every file
+    it wrote is closed (a child after :func:`write_result`, the command after its outputs)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
 def read_result(path: Path, child: subprocess.Popen, what: str):
     """What an ended *child* wrote with :func:`write_result` to *path*: the value, or its
     error raised here (an InputError or SimulationError as itself, anything else as a

@@ -28,7 +28,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from hvsumo.errors import InputError
-from hvsumo.processes import die_with_parent, end_child, read_result, start_child, write_result
+from hvsumo.processes import (
+    die_with_parent,
+    end_child,
+    exit_at_once,
+    read_result,
+    start_child,
+    write_result,
+)
 
 #: How often the parent looks at its stop flag while the child steps [s].
 POLL_S = 0.05
@@ -217,3 +224,4 @@ def main(argv: list[str] | None = None) -> None:
             return step_sumo(job, stop)
 
     write_result(result_path, step)  # the parent sees it whole or not
+    exit_at_once()  # SUMO and the log are closed: the parent need not wait for a teardown
