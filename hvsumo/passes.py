@@ -167,6 +167,7 @@ class RunPasses:
         self._reference_rows: list[pd.DataFrame] = []
         self._reference_codes: list[int] = []       # their vehicles' codes
         self._descent_code: int | None = None       # the descent reference's vehicle code
+        self._references_done = False
         self._vehicles = VehicleCodes()
 
     def add(self, chunk: pa.Table, control: np.ndarray | None = None,
@@ -293,6 +294,9 @@ class RunPasses:
                 self._keep_reference(crossed, row, vehicle, id_values, vehicle_type, truck)
             else:
                 self._keep_descent_reference(crossed, row, vehicle, id_values, vehicle_type)
+        # a vehicle absent from a whole chunk has left (SUMO's ids do not come back)
+        self._references_done = len(self.reference) == len(self.trucks) > 0 and not np.isin(
+            self._reference_codes, vehicle).any()
 
     def _receivers(self, step_times, *rows) -> None:
         series = self.receivers.add(step_times, *rows)
@@ -372,6 +376,11 @@ class RunPasses:
         frame = self._crossing_frame(crossed, mine, row, id_values, vehicle_type, "south")
         self.descent_reference = frame if self.descent_reference is None else pd.concat(
             [self.descent_reference, frame], ignore_index=True)
+
+    def references_done(self) -> bool:
+        """Whether the reference trucks are final: every truck type has its first vehicle, and
+        each of them had left the road by the last chunk (its point sources are all kept)."""
+        return self._references_done
 
     def reference_trucks(self) -> dict[str, pd.DataFrame]:
         """Truck type → point sources of its first vehicle (source_m, levels, speed …)."""

@@ -43,8 +43,10 @@ if TYPE_CHECKING:
 
 #: FCD rows per pass chunk (an eighth of it with bands): bounds the passes' memory.
 PASS_CHUNK_ROWS = 50_000
-#: Figure 1's file name (drawn while SUMO steps, into ``sumo/``, then moved beside the rest).
-FIGURE_1 = "fig1_levels_vs_speed.png"
+#: The paper's figures: drawn into ``sumo/`` (Figure 1 while SUMO steps, Figures 2-3 once their
+#: reference trucks have left the road, during the passes), then moved beside the rest.
+FIGURE_1, FIGURE_2, FIGURE_3 = ("fig1_levels_vs_speed.png", "fig2_grade_speed.png",
+                                "fig3_contributions.png")
 #: SUMO's FCD and the controller's log, in ``sumo/`` while the run reads them.
 FCD_FILE, CONTROL_LOG_FILE = "fcd.parquet", "control.log"
 #: The passes' glibc mmap threshold [bytes] and how often their heaps' free pages go back to the
@@ -123,7 +125,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
             return _run(scenario, out, trucks, gui, progress, cache_dir, step_child)
     finally:  # read by the passes, or left by a stop or an error: not outputs
         for path in (out / "sumo" / FCD_FILE, out / "sumo" / CONTROL_LOG_FILE,
-                     ids_path(out / "sumo" / CONTROL_LOG_FILE), out / "sumo" / FIGURE_1):
+                     ids_path(out / "sumo" / CONTROL_LOG_FILE),
+                     *(out / "sumo" / name for name in (FIGURE_1, FIGURE_2, FIGURE_3))):
             path.unlink(missing_ok=True)
 
 
@@ -196,6 +199,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
                                        scenario.engine_brake_delta_db, scenario.seed),
                                    receivers, receiver_stream)
                 log = ControlLogReader(log_path)
+                paper_figures = False  # Figures 2-3 handed to the figures' process
                 chunks = read_fcd(fcd_path, PASS_CHUNK_ROWS // (8 if spec.bands else 1)) \
                     if fcd_path.exists() else ()
                 for k, chunk in enumerate(chunks, 1):
@@ -207,6 +211,11 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
                     last = round(pc.max(chunk.column("timestep_time")).as_py()
                                  / scenario.step_s)
                     passes.add(chunk, log.until(last), log.ids)
+                    if figures is not None and not paper_figures and passes.references_done():
+                        # their trucks have left: drawn while the passes go on
+                        _submit_paper_figures(figures, sumo_dir, scenario, layout, passes,
+                                              metadata)
+                        paper_figures = True
                     if k % TRIM_EVERY_CHUNKS == 0:
                         release_free_memory()  # the chunks' pages, not a heap that grows
                 if partial:
@@ -216,7 +225,8 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         except KeyboardInterrupt:  # a second stop: the streams closed as partial on the way out
             partial = True
         outputs = _write_outputs(out, scenario, net, layout, trucks, metadata, stepped, passes,
-                                 trace, sources, partial, started, sumo_s, figures)
+                                 trace, sources, partial, started, sumo_s, figures,
+                                 paper_figures)
     if partial:
         raise KeyboardInterrupt
     return outputs
@@ -229,8 +239,6 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 
     import hvsumo.passes  # noqa: F401  (pandas)
 
-    if scenario.output.figures and receivers is not None:  # the receivers' figures, here
-        import hvsumo.plots  # noqa: F401  (matplotlib)
     if _writes_geopackage(scenario.output, receivers is not None):
         import geopandas  # noqa: F401  (imported by hvsumo.gis where used)
     if receivers is not None:
@@ -246,10 +254,11 @@ def _writes_geopackage(spec: OutputSpec, with_receivers: bool) -> bool:
 def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayout, trucks: str,
                    metadata: dict[str, str], stepped: Stepped, passes: RunPasses,
                    trace: TraceWriter, sources: TraceWriter, partial: bool, started: float,
-                   sumo_s: float, figures: FigureProcess | None = None) -> RunResult:
+                   sumo_s: float, figures: FigureProcess | None = None,
+                   paper_figures: bool = False) -> RunResult:
     """The tables, figures and summary of a run (each written whole, then renamed); the run's
-    figures are drawn in *figures* (:class:`~hvsumo.figure_process.FigureProcess`) meanwhile,
-    the receivers' here."""
+    figures are drawn in *figures* (:class:`~hvsumo.figure_process.FigureProcess`) meanwhile
+    (Figures 2-3 already handed to it during the passes if *paper_figures*)."""
     spec = scenario.output
     heavy_types = set(scenario.trucks)
     wall = time.perf_counter() - started
@@ -281,11 +290,12 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
                     "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv"},
     }
     drawing = spec.figures and not partial
-    profile = scenario_profile(scenario, layout) \
-        if passes.receivers is not None or (drawing and reference_trucks) else None
+    profile = scenario_profile(scenario, layout) if passes.receivers is not None else None
     if drawing:  # drawn in the figures' process while the tables are written here
-        figures.submit(write_run_figures, out, scenario, profile, reference_trucks, map_df,
-                       metadata, passes.descent_reference, out / "sumo" / FIGURE_1)
+        if not paper_figures:
+            _submit_paper_figures(figures, out / "sumo", scenario, layout, passes, metadata)
+        figures.submit(write_map_figures, out, scenario, map_df, metadata,
+                       passes.descent_reference)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
     receivers = events = None
@@ -307,9 +317,13 @@ def _write_outputs(out: Path, scenario: Scenario, net: Path, layout: NetworkLayo
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, net)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
-        written = write_receiver_figures(out, scenario, receivers, events, metadata) \
-            if receivers is not None else []
-        summary["figures"] = figures.result()[-1] + written  # [Figure 1's path, the run's]
+        if receivers is not None:
+            figures.submit(write_receiver_figures, out, scenario, receivers, events, metadata)
+        # Figure 1's path, Figures 2-3 (in sumo/), the maps' and the receivers' figures
+        _, paper, *others = figures.result()
+        for name in (FIGURE_1, *paper):
+            os.replace(out / "sumo" / name, out / name)
+        summary["figures"] = [FIGURE_1, *paper, *sum(others, [])]
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
 
@@ -381,38 +395,52 @@ def draw_figure_1(path: Path, scenario: Scenario, metadata: dict[str, str]) -> P
     return plots.figure_levels_vs_speed(path, axles, metadata=metadata)
 
 
-def write_run_figures(out: Path, scenario: Scenario, profile: GradeProfile | None,
-                      reference_trucks: dict[str, pd.DataFrame], map_df: pd.DataFrame,
-                      metadata: dict[str, str], descent: pd.DataFrame | None = None,
-                      figure_1: Path | None = None) -> list:
-    """The paper's Figures 1-3 from the run, and the point-source map of the stream (each PNG
-    carrying the run's *metadata*); *profile* is the scenario's grade profile (the analytic
-    climbs of Figure 2); *figure_1*, if given, is Figure 1 drawn already
-    (:func:`draw_figure_1`), moved into *out*."""
+def _submit_paper_figures(figures: FigureProcess, directory: Path, scenario: Scenario,
+                          layout: NetworkLayout, passes: RunPasses,
+                          metadata: dict[str, str]) -> None:
+    """Have *figures* draw Figures 2-3 of the run's reference trucks into *directory*."""
+    reference_trucks = passes.reference_trucks()
+    profile = scenario_profile(scenario, layout) if reference_trucks else None
+    figures.submit(write_paper_figures, directory, scenario, profile, reference_trucks,
+                   metadata)
+
+
+def write_paper_figures(directory: Path, scenario: Scenario, profile: GradeProfile | None,
+                        reference_trucks: dict[str, pd.DataFrame],
+                        metadata: dict[str, str]) -> list:
+    """The paper's Figures 2-3 (:data:`FIGURE_2`, :data:`FIGURE_3`) in *directory*, from the
+    reference trucks' point sources (each PNG carrying the run's *metadata*): the climbs of
+    every truck type against the analytic ones on *profile*, and the first type's rolling and
+    engine levels; none without trucks."""
     from hvsumo import plots
 
-    written = [out / FIGURE_1]
-    if figure_1 is None:
-        draw_figure_1(out / FIGURE_1, scenario, metadata)
-    else:
-        os.replace(figure_1, out / FIGURE_1)
-    if reference_trucks:
-        specs = [scenario.trucks[type_id] for type_id in reference_trucks]
-        v0 = [min(df.speed_kmh.iloc[0] if len(df) else spec.max_speed_kmh, 200) / 3.6
-              for spec, df in zip(specs, reference_trucks.values(), strict=True)]
-        analytic = noise_profiles(specs, profile, v0)  # all types solved together
-        runs = {}
-        for (type_id, df), solved in zip(reference_trucks.items(), analytic, strict=True):
-            runs[f"{type_id}: analytic"] = solved
-            runs[f"{type_id}: SUMO ({df.vehicle_id.iloc[0]})"] = df.rename(
-                columns={"source_m": "chainage_m"})
-        written.append(plots.figure_grade_speed(out / "fig2_grade_speed.png", runs,
-                                                metadata=metadata))
-        type_id, df = next(iter(reference_trucks.items()))
-        written.append(plots.figure_contributions(
-            out / "fig3_contributions.png", df,
-            title=f"{scenario.name}: {df.vehicle_id.iloc[0]} ({scenario.trucks[type_id].name})",
-            metadata=metadata))
+    if not reference_trucks:
+        return []
+    specs = [scenario.trucks[type_id] for type_id in reference_trucks]
+    v0 = [min(df.speed_kmh.iloc[0] if len(df) else spec.max_speed_kmh, 200) / 3.6
+          for spec, df in zip(specs, reference_trucks.values(), strict=True)]
+    analytic = noise_profiles(specs, profile, v0)  # all types solved together
+    runs = {}
+    for (type_id, df), solved in zip(reference_trucks.items(), analytic, strict=True):
+        runs[f"{type_id}: analytic"] = solved
+        runs[f"{type_id}: SUMO ({df.vehicle_id.iloc[0]})"] = df.rename(
+            columns={"source_m": "chainage_m"})
+    plots.figure_grade_speed(directory / FIGURE_2, runs, metadata=metadata)
+    type_id, df = next(iter(reference_trucks.items()))
+    plots.figure_contributions(
+        directory / FIGURE_3, df,
+        title=f"{scenario.name}: {df.vehicle_id.iloc[0]} ({scenario.trucks[type_id].name})",
+        metadata=metadata)
+    return [FIGURE_2, FIGURE_3]
+
+
+def write_map_figures(out: Path, scenario: Scenario, map_df: pd.DataFrame,
+                      metadata: dict[str, str], descent: pd.DataFrame | None = None) -> list:
+    """The point-source map of the stream (northbound, where driven) and, with a descent, its
+    first heavy vehicle's levels down it."""
+    from hvsumo import plots
+
+    written = []
     if len(map_df):
         north = map_df[map_df.direction == "north"]
         written.append(plots.figure_point_source_map(out / "point_source_map.png",
