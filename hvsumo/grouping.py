@@ -1,4 +1,5 @@
-"""Vectorised reductions of values into slots: the fast form of ``numpy.ufunc.at``."""
+"""Vectorised reductions of values into slots (the fast form of ``numpy.ufunc.at``), and the
+dense integer codes of ids that address such slots."""
 
 from __future__ import annotations
 
@@ -36,3 +37,22 @@ def reduce_into(out: np.ndarray, index: ArrayLike, values: ArrayLike, ufunc=np.a
     starts = np.flatnonzero(np.concatenate([[True], sorted_index[1:] != sorted_index[:-1]]))
     slots = sorted_index[starts]
     flat[slots] = ufunc(flat[slots], ufunc.reduceat(values[order], starts))
+
+
+class VehicleCodes:
+    """Dense integer codes of ids (vehicles): 0, 1, 2 … in the order they first appear, the same
+    id the same code in every call (a dictionary lookup per id given: give each chunk's distinct
+    ids, and index their codes per row)."""
+
+    def __init__(self):
+        self._code: dict = {}
+
+    def codes(self, ids) -> np.ndarray:
+        """The code of each id (new ids get the next codes, in order)."""
+        code = self._code
+        return np.fromiter((code.setdefault(v, len(code)) for v in ids), np.intp, len(ids))
+
+    def lookup(self, ids) -> np.ndarray:
+        """The code of each id, −1 for an id not seen."""
+        code = self._code
+        return np.fromiter((code.get(v, -1) for v in ids), np.intp, len(ids))

@@ -42,6 +42,7 @@ from hvsumo.emission import (
     vehicle_levels,
 )
 from hvsumo.fcd import base_type
+from hvsumo.grouping import VehicleCodes
 from hvsumo.layout import NetworkLayout
 from hvsumo.octaves import N_BANDS, OCTAVE_BANDS_HZ
 from hvsumo.pointsources import (
@@ -76,27 +77,6 @@ def _strings(indices: np.ndarray, dictionary: pa.Array) -> pa.DictionaryArray:
 DIRECTIONS = pa.array(["north", "south"], pa.string())
 DOMINANT = pa.array(["rolling", "engine"], pa.string())
 DIRECTION_NAMES = np.array(["north", "south"], dtype=object)
-
-
-class VehicleCodes:
-    """Dense integer codes of vehicle ids: 0, 1, 2 … in the order they first appear in the
-    chunks (a dictionary lookup per distinct id of a chunk, numpy per row)."""
-
-    def __init__(self):
-        self._code: dict[str, int] = {}
-
-    def codes(self, ids: list[str]) -> np.ndarray:
-        """The code of each id (new ids get the next codes, in order)."""
-        code = self._code
-        return np.fromiter((code.setdefault(v, len(code)) for v in ids), np.intp, len(ids))
-
-    def lookup(self, ids: list[str]) -> np.ndarray:
-        """The code of each id, −1 for an id not seen."""
-        code = self._code
-        return np.fromiter((code.get(v, -1) for v in ids), np.intp, len(ids))
-
-    def __len__(self) -> int:
-        return len(self._code)
 
 
 def _float(table: pa.Table, name: str) -> np.ndarray:

@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 
 from hvsumo.decibel import to_energy, to_level
 from hvsumo.errors import InputError
-from hvsumo.grouping import reduce_into
+from hvsumo.grouping import VehicleCodes, reduce_into
 
 #: Values interpolated at each crossed source by default.
 DEFAULT_VALUE_COLUMNS = ("speed_kmh", "grade_pct", "rolling_dBA", "engine_dBA", "total_dBA")
@@ -116,7 +116,7 @@ class PointSourceCrossings:
         self._along = np.sort(self._sign * self.source_m)
         self.value_columns = tuple(value_columns)
         self._dominant = {"engine_dBA", "rolling_dBA"} <= set(self.value_columns)
-        self._codes: dict = {}                   # vehicle id → code, for update()
+        self._codes = VehicleCodes()             # vehicle id → code, for update()
         self._vehicle = np.empty(0, dtype=np.int64)
         self._chainage = np.empty(0)
         self._values = np.empty((0, len(self.value_columns)))
@@ -167,9 +167,7 @@ class PointSourceCrossings:
         if types.shape != ids.shape:
             raise ValueError(f"vehicle_type shape {types.shape}; expected {ids.shape} like "
                              "vehicle_id")
-        codes = self._codes
-        vehicle = np.fromiter((codes.setdefault(v, len(codes)) for v in ids), np.int64,
-                              len(ids))
+        vehicle = self._codes.codes(ids)
         crossed = self.cross(time_s, vehicle, chainage_m, values, step_times,
                              names=ids)
         if crossed is None:

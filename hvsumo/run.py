@@ -183,6 +183,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
 
         return_large_blocks(PASSES_MMAP_THRESHOLD_BYTES)  # large blocks back to the OS
         partial = stepped.partial
+        paper_figures = False  # Figures 2-3 handed to the figures' process during the passes
         try:
             # one BLAS thread: the passes' matrix products are small, and OpenBLAS's second
             # thread spins on the core that writes the Parquet files (the mixed hour's passes:
@@ -199,7 +200,6 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
                                        scenario.engine_brake_delta_db, scenario.seed),
                                    receivers, receiver_stream)
                 log = ControlLogReader(log_path)
-                paper_figures = False  # Figures 2-3 handed to the figures' process
                 chunks = read_fcd(fcd_path, PASS_CHUNK_ROWS // (8 if spec.bands else 1)) \
                     if fcd_path.exists() else ()
                 for k, chunk in enumerate(chunks, 1):
