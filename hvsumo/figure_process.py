@@ -1,12 +1,13 @@
-"""A process of its own that draws a run's figures while the run writes its other outputs.
+"""A process of its own that draws a run's figures while the run does its other work.
 
-Drawing the paper's figures and the point-source map takes about a second of matplotlib, which
-the run's own process would otherwise spend after its tables. :class:`FigureProcess` starts a
-child (:func:`hvsumo.processes.start_child`) as the run starts, which imports matplotlib and
-pandas while SUMO steps; after the passes the run hands it the figures' data (plain tables, the
-scenario, the grade profile) through a pipe and meanwhile writes its tables, receivers and
-GeoPackage; Figure 1, which needs nothing of the run, is drawn while SUMO steps. A run that
-draws no figures (a stop) closes the pipe and the child ends.
+Drawing the paper's figures, the point-source map and the receivers' figures takes more than a
+second of matplotlib, which the run's own process would otherwise spend after its passes.
+:class:`FigureProcess` starts a child (:func:`hvsumo.processes.start_child`) as the run starts,
+which imports matplotlib and pandas while SUMO steps and draws each job as it comes: Figure 1
+(it needs nothing of the run) while SUMO steps, Figures 2-3 during the passes once their
+reference trucks have left the road, the maps and the receivers' figures after the passes while
+the run writes its tables and GeoPackage. A run that draws no figures (a stop) closes the pipe
+and the child ends.
 """
 
 from __future__ import annotations

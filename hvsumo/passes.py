@@ -76,7 +76,7 @@ def _strings(indices: np.ndarray, dictionary: pa.Array) -> pa.DictionaryArray:
 #: The strings of the direction and dominant columns, by index (south, engine dominated).
 DIRECTIONS = pa.array(["north", "south"], pa.string())
 DOMINANT = pa.array(["rolling", "engine"], pa.string())
-DIRECTION_NAMES = np.array(["north", "south"], dtype=object)
+DIRECTION_NAMES = np.array(DIRECTIONS.to_pylist(), dtype=object)
 
 
 def _float(table: pa.Table, name: str) -> np.ndarray:
@@ -198,7 +198,7 @@ class RunPasses:
         if controlled.any():
             rows = np.flatnonzero(controlled)
             logged = _join_log(np.rint(time_s[rows] / self.step_s).astype(np.int64),
-                               vehicle[rows], control, self._vehicles.lookup(control_ids))
+                               vehicle[rows], control, control_ids, self._vehicles)
             full_throttle[rows], stalled[rows] = logged["full_throttle"], logged["stalled"]
             engine_kw[rows], service_kw[rows] = logged["engine_brake_kw"], \
                 logged["service_brake_kw"]
@@ -383,17 +383,18 @@ class EngineBrakeNoise:
 
 
 def _join_log(step: np.ndarray, vehicle: np.ndarray, log: np.ndarray | None,
-              slot_vehicle: np.ndarray) -> dict[str, np.ndarray]:
+              control_ids: list[str], codes: VehicleCodes) -> dict[str, np.ndarray]:
     """The controller's log values (full_throttle, stalled, engine_brake_kw, service_brake_kw)
-    for each (step, vehicle code) row, from its records (:mod:`hvsumo.control_log`) and the
-    vehicle code of each slot (−1: not seen in the FCD); False and 0 where the log has no row
-    (the truck had not yet been seen by the controller)."""
+    for each (step, vehicle code) row, from its records (:mod:`hvsumo.control_log`), the
+    trucks' ids by slot and the vehicles' *codes* (one lookup per truck in the records); False
+    and 0 where the log has no row (the truck had not yet been seen by the controller)."""
     n = len(step)
     names = ("full_throttle", "stalled", "engine_brake_kw", "service_brake_kw")
     empty = {c: np.zeros(n, bool if c in names[:2] else float) for c in names}
     if log is None or not len(log):
         return empty
-    log_vehicle = slot_vehicle[log["slot"]]
+    slots, slot_of_record = np.unique(log["slot"], return_inverse=True)
+    log_vehicle = codes.lookup([control_ids[k] for k in slots.tolist()])[slot_of_record]
     known = np.flatnonzero(log_vehicle >= 0)  # (a truck the FCD has not shown: no row asks)
     if not len(known):
         return empty

@@ -232,12 +232,12 @@ class PointSourceCrossings:
         # the held samples are step −1 (row −1), this call's steps 0, 1, … (rows 0 … n − 1)
         held = len(self._vehicle)
         step = np.concatenate([np.full(held, -1), np.searchsorted(steps, t)])
-        code = np.concatenate([self._vehicle, vehicle])
+        all_code = np.concatenate([self._vehicle, vehicle])
         all_t = np.concatenate([np.full(held, self._time_s or 0.0), t])
         all_c = np.concatenate([self._chainage, self._sign * chainage])
         all_v = np.concatenate([self._values, vals])
-        order = np.lexsort((step, code))
-        code, step = code[order], step[order]
+        order = np.lexsort((step, all_code))
+        code, step = all_code[order], step[order]
         same = code[1:] == code[:-1]
         if (same & (step[1:] == step[:-1])).any():
             k = order[1:][same & (step[1:] == step[:-1])][0]
@@ -247,8 +247,7 @@ class PointSourceCrossings:
         pair = np.flatnonzero(same & (step[1:] == step[:-1] + 1))
         crossed = self._crossings(all_t[order], order - held, all_c[order], all_v[order], pair)
         last = order[step == len(steps) - 1]
-        self._vehicle, self._chainage, self._values = \
-            np.concatenate([self._vehicle, vehicle])[last], all_c[last], all_v[last]
+        self._vehicle, self._chainage, self._values = all_code[last], all_c[last], all_v[last]
         self._time_s = float(steps[-1])
         return crossed
 

@@ -61,7 +61,7 @@ class VehicleStats:
         ----------
         vehicle : numpy.ndarray of int
             Each row's vehicle code: 0, 1, 2 … in the order the vehicles first appear
-            (:class:`~hvsumo.passes.VehicleCodes`).
+            (:class:`~hvsumo.grouping.VehicleCodes`).
         time_s : float or numpy.ndarray
             Time [s], scalar or per row.
         vehicle_id, vehicle_type, controlled, direction : numpy.ndarray
