@@ -589,3 +589,28 @@ def test_a_routes_steepest_grade_and_the_cars_distances_along_their_routes():
                                for _, g in rows.groupby("vehicle_id")])
     assert _route_distances(rows) == pytest.approx(expected)
     assert expected.tolist() == [0, 10, 15, 20, 0, 0, 10]
+
+
+@pytest.mark.sumo
+def test_the_element_emission_of_a_network_is_keyed_as_its_map(run):
+    # the element emission's elements are the map's lane elements: the same keys and middles;
+    # its A-weighted octave sum is the map's LWeq within the paper's model's octave weighting
+    # (tests/test_element_emission.py: < 0.4 dB)
+    from hvsumo.decibel import energetic_sum
+    from hvsumo.octaves import octave_a_weighting
+    from hvsumo.run.sinks import ELEMENT_BAND_COLUMNS
+
+    elements = pd.read_parquet(run.out_dir / "element_emission.parquet")
+    keys = ["period_start_s", "edge", "lane_id", "pos_m", "length_m"]
+    level = energetic_sum(elements[list(ELEMENT_BAND_COLUMNS)].to_numpy()
+                          + octave_a_weighting(), axis=1)
+    ours = elements.assign(LA=level).groupby(keys).agg(
+        LA=("LA", lambda x: float(energetic_sum(x.to_numpy()))), x_m=("x_m", "first"),
+        y_m=("y_m", "first"), z_m=("z_m", "first"))
+    source_map = run.point_source_map
+    theirs = source_map[source_map.LWeq_dBA != 0].set_index(keys)
+    assert len(ours) == len(theirs) and set(elements.part) == {"rolling", "engine"}
+    ours = ours.loc[theirs.index]
+    assert np.abs(ours.LA.to_numpy() - theirs.LWeq_dBA.to_numpy()).max() < 0.4
+    for c in ("x_m", "y_m", "z_m"):
+        np.testing.assert_allclose(ours[c].to_numpy(), theirs[c].to_numpy(), atol=1e-6)

@@ -13,7 +13,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "hvsumo"
 #: Layer → its modules (a name ending in ".*" is every module of that subpackage).
 LAYERS = {
     1: ["errors", "lazy", "decibel", "octaves", "grouping", "dynamics", "braking", "fleet",
-        "profile", "propagation", "cortn", "metrics", "pointsources", "vehicle_stats",
+        "profile", "propagation", "cortn", "metrics", "pointsources", "element_emission",
+        "vehicle_stats",
         "elevation", "terrain", "ground_areas", "screening", "emission.*"],
     2: ["bundled", "files", "trace", "sumo_inputs", "scenario", "studies.study", "processes",
         "interrupts", "allocator", "proj_data", "terrain_file"],

@@ -23,6 +23,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from hvsumo import __version__
 from hvsumo.allocator import release_free_memory, return_large_blocks
 from hvsumo.errors import InputError
@@ -67,6 +69,9 @@ FCD_FILE, CONTROL_LOG_FILE = "fcd.parquet", "control.log"
 #: the same FCD), and the day's peak memory stays bounded (README, Performance).
 PASSES_MMAP_THRESHOLD_BYTES = 16 << 20
 TRIM_EVERY_CHUNKS = 8
+#: The emitted energy of every road element per source, octave band and period
+#: (:class:`~hvsumo.run.sinks.ElementEmissionSink`).
+ELEMENT_EMISSION_FILE = "element_emission.parquet"
 #: Truck modes of a run: plugin-driven, or left to SUMO's car-following (speed-limit model).
 TRUCK_MODES = ("plugin", "sumo")
 
@@ -152,6 +157,16 @@ class RunContext:
     def heavy_types(self) -> tuple[str, ...]:
         """The heavy vTypes: driven ones and the user's heavy vClasses."""
         return tuple(self.types.heavy_axles)
+
+
+def source_heights(ctx: RunContext) -> tuple[np.ndarray, np.ndarray]:
+    """Per vehicle type of the run (:attr:`RunContext.vehicle_types`), the height of its rolling
+    and of its engine part above the road [m], for the element emission and the noise maps:
+    every part at :data:`~hvsumo.run.receivers.SOURCE_HEIGHT_M` (the receivers' one source)."""
+    from hvsumo.run.receivers import SOURCE_HEIGHT_M
+
+    n = len(ctx.vehicle_types)
+    return np.full(n, SOURCE_HEIGHT_M), np.full(n, SOURCE_HEIGHT_M)
 
 
 def vehicle_types(scenario: Scenario) -> VehicleTypes:
@@ -327,6 +342,7 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
     from hvsumo.run.passes import RunPasses
     from hvsumo.run.sinks import (
+        ElementEmissionSink,
         PointSourceMapSink,
         PointSourceSink,
         ReceiverSink,
@@ -348,7 +364,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
     scenario, layout, out, spec = ctx.scenario, ctx.layout, ctx.out, ctx.scenario.output
     partial = stepped.partial
-    emission = EmissionStage(scenario.emission, spec.bands, octaves=receivers is not None)
+    # the octave powers: for the element emission (and the receivers)
+    emission = EmissionStage(scenario.emission, spec.bands, octaves=True)
     # one BLAS thread: the passes' matrix products are small, and OpenBLAS's second thread
     # spins on the core that writes the Parquet files (the mixed hour's passes: 3.0 s with
     # two, 2.7 s with one)
@@ -370,6 +387,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                                    ctx.vehicle_types),
             stats=VehicleStatsSink(layout, spec.point_spacing_m, scenario.step_s),
             references=ReferenceSink(layout, scenario.trucks, spec.point_spacing_m),
+            elements=ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s,
+                                         scenario.step_s, *source_heights(ctx)),
             receivers=None if receivers is None else ReceiverSink(receivers, receiver_stream))
         decoder = FcdDecoder(layout, scenario.trucks, ctx.vehicle_types, ctx.trucks == "plugin",
                              scenario.step_s, EngineBrakeNoise(scenario.engine_brake_share,
@@ -491,7 +510,8 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         **_type_counts(ctx, vehicles, silent or {}),
         "notices": list(notices),
         "outputs": {"trace": spec.trace, "point_sources": spec.point_sources,
-                    "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv"},
+                    "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv",
+                    "element_emission": ELEMENT_EMISSION_FILE},
     }
     drawing = spec.figures and not partial
     profile = scenario_profile(scenario, layout) if layout.corridor and (
@@ -510,6 +530,7 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
             figures.submit(write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
+    write_table(out / ELEMENT_EMISSION_FILE, sinks.elements.frame(), metadata)
     receivers = events = None
     if sinks.receivers is not None:
         from hvsumo.run.cortn_estimate import cortn_at_receivers

@@ -13,6 +13,9 @@ sink                        what it keeps or writes
 :class:`ReferenceSink`      the point sources of the reference trucks, for the figures: the
                             first vehicle of each truck type on the first road, and the first
                             heavy vehicle on the second road (the descent)
+:class:`ElementEmissionSink` per road element, source and octave band, the emitted energy
+                            per time slice (:class:`~hvsumo.element_emission.ElementEmission`,
+                            ``element_emission.parquet``)
 :class:`ReceiverSink`       the levels at the receivers
                             (:class:`~hvsumo.run.receivers.ReceiverPass`) and their step
                             levels, streamed (``receiver_levels.parquet``)
@@ -39,7 +42,9 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from hvsumo.pointsources import PointSourceMap
+from hvsumo.element_emission import PARTS, ElementEmission, element_sources
+from hvsumo.octaves import OCTAVE_BANDS_HZ
+from hvsumo.pointsources import PointSourceMap, source_positions
 from hvsumo.run.receivers import ReceiverPass
 from hvsumo.run.routes import RouteReferences
 from hvsumo.run.stages import CROSSING_VALUES, network_elements, step_values
@@ -251,6 +256,110 @@ def element_lines(lanes, elements, element: np.ndarray) -> list[np.ndarray]:
     return lines
 
 
+#: The columns of ``element_emission.parquet`` holding each band's sound power [dB re 1 pW].
+ELEMENT_BAND_COLUMNS = tuple(f"LW_{f}Hz_dB" for f in OCTAVE_BANDS_HZ)
+
+
+class ElementEmissionSink:
+    """Per road element of the point-source map, source and octave band, the energy emitted in
+    each time slice of *period_s* (:class:`~hvsumo.element_emission.ElementEmission`): what the
+    noise maps propagate and ``element_emission.parquet`` holds.
+
+    A vehicle-step's energy goes to the element under its front, as the map's emitted energy
+    (:meth:`PointSourceMap.add_dwell <hvsumo.pointsources.PointSourceMap.add_dwell>`): on a
+    corridor road r's stretch i is element r·n + i (n the stretches of a road), on any other
+    network the lane elements (:class:`~hvsumo.pointsources.LaneElements`). The sources are
+    the rolling and the engine part of each vehicle type at their heights above the road,
+    *rolling_height_m* and *engine_height_m* [m] per vehicle type (one source per distinct part
+    and height, :func:`~hvsumo.element_emission.element_sources`); a row of a type the scenario
+    lacks (type index −1) is heard at the first type's heights.
+    """
+
+    def __init__(self, layout: NetworkLayout, spacing_m: float, period_s: float, step_s: float,
+                 rolling_height_m, engine_height_m):
+        self.layout, self.spacing_m, self.step_s = layout, float(spacing_m), float(step_s)
+        self.elements = network_elements(layout, spacing_m)
+        if self.elements is not None:
+            self.per_road, n = len(self.elements), len(self.elements)
+        else:
+            self.per_road = len(source_positions(spacing_m, layout.length_m))
+            n = self.per_road * len(layout.roads)
+        self.part, self.height_m, self._rolling, self._engine = element_sources(
+            rolling_height_m, engine_height_m)
+        self.emission = ElementEmission(n, len(self.part), period_s)
+
+    def element_of(self, steps: VehicleSteps) -> np.ndarray:
+        """Each row's element (−1 off the elements), as the map's emitted energy takes it."""
+        if self.elements is not None:
+            x = np.full(len(steps), np.nan)
+            on = steps.lane_key >= 0
+            x[on] = self.elements.virtual(steps.lane_key[on], steps.position_m[on])
+            road = np.zeros(len(steps), np.int64)
+        else:
+            x, road = steps.position_m, steps.road.astype(np.int64)
+        with np.errstate(invalid="ignore"):
+            stretch = np.floor(x / self.spacing_m)
+        ok = np.isfinite(stretch) & (stretch >= 0) & (stretch < self.per_road)
+        return np.where(ok, road * self.per_road + np.where(ok, stretch, 0).astype(np.int64),
+                        -1)
+
+    def add(self, steps: VehicleSteps) -> None:
+        e = steps.emission
+        element = self.element_of(steps)
+        kind = np.maximum(steps.type_index, 0)
+        self.emission.add(steps.step_times, self.step_s, steps.time_s, element,
+                          self._rolling[kind], e.rolling_w)
+        self.emission.add((), self.step_s, steps.time_s, element, self._engine[kind],
+                          e.engine_w)
+
+    def element_keys(self, element: np.ndarray) -> pd.DataFrame:
+        """The point-source map's key columns of *element* (indices) and its middle ``x_m``,
+        ``y_m``, ``z_m`` on the road surface [m]: on a corridor ``direction`` and
+        ``source_m``, on any other network ``edge``, ``lane_id``, ``pos_m`` (SUMO's lane
+        position of its start) and ``length_m`` (as in ``point_source_map.csv``)."""
+        element = np.asarray(element, np.int64)
+        if self.elements is None:
+            road, stretch = np.divmod(element, self.per_road)
+            source_m = (stretch + 0.5) * self.spacing_m
+            xyz = np.zeros((len(element), 3))
+            for k, name in enumerate(self.layout.roads):
+                mine = road == k
+                xyz[mine] = self.layout.centre_at(name, source_m[mine])
+            keys = {"direction": np.array(self.layout.roads, dtype=object)[road],
+                    "source_m": source_m}
+        else:
+            lanes = self.layout.network
+            lane = self.elements.lane[element]
+            ratio = np.where(lanes.ratio > 0, lanes.ratio, 1.0)[lane]
+            xyz = element_points(lanes, self.elements, element, 0.5)
+            keys = {"edge": np.array(lanes.edge_ids, dtype=object)[lane],
+                    "lane_id": np.array(lanes.lane_ids, dtype=object)[lane],
+                    "pos_m": self.elements.start_m[element] / ratio,
+                    "length_m": self.elements.element_m[element]}
+        return pd.DataFrame({**keys, "x_m": xyz[:, 0], "y_m": xyz[:, 1], "z_m": xyz[:, 2]})
+
+    def frame(self) -> pd.DataFrame:
+        """``element_emission.parquet``: one row per (slice, element, source) that received
+        energy, sorted by slice, the element's keys and part: ``period_start_s`` [s],
+        ``period_s`` (T_p, the simulated time of the slice, what the power is averaged over:
+        the slice length but for a last slice the run ends in) [s], the element's keys and
+        middle (:meth:`element_keys`), ``part`` ("rolling" or "engine"), ``source_height_m``
+        [m] and :data:`ELEMENT_BAND_COLUMNS`, the slice's equivalent unweighted octave-band
+        sound power L_W,k = 10·lg(E_k / T_p) [dB re 1 pW] (−inf in a band without energy)."""
+        cells, level = self.emission.levels()
+        p, element, source = cells.T
+        frame = pd.concat([
+            pd.DataFrame({"period_start_s": p * self.emission.period_s,
+                          "period_s": self.emission.covered_s[p]}),
+            self.element_keys(element),
+            pd.DataFrame({"part": np.array(PARTS, dtype=object)[self.part[source]],
+                          "source_height_m": self.height_m[source]}),
+            pd.DataFrame(level, columns=list(ELEMENT_BAND_COLUMNS))], axis=1)
+        order = ["period_start_s", *(["direction", "source_m"] if self.elements is None
+                                     else ["lane_id", "pos_m"]), "part", "source_height_m"]
+        return frame.sort_values(order, kind="stable", ignore_index=True)
+
+
 class VehicleStatsSink:
     """Per vehicle, its statistics (:class:`~hvsumo.vehicle_stats.VehicleStats`): times, speeds,
     brakes' energy, and its point sources' levels."""
@@ -389,8 +498,9 @@ class RunSinks:
     map: PointSourceMapSink
     stats: VehicleStatsSink
     references: ReferenceSink
+    elements: ElementEmissionSink
     receivers: ReceiverSink | None = None
 
     def all(self) -> list:
-        return [s for s in (self.receivers, self.trace, self.stats, self.map, self.sources,
-                            self.references) if s is not None]
+        return [s for s in (self.receivers, self.trace, self.stats, self.map, self.elements,
+                            self.sources, self.references) if s is not None]
