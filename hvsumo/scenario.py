@@ -61,6 +61,8 @@ SUMO_DEFAULT_STEP_S = 1.0
 EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction"}
 RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", "y_m", "z_m"}
 RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
+RECEIVER_GRID_KEYS = {"name", "spacing_m", "height_m", "bbox_m", "buffer_m", "edges",
+                      "allow_large"}
 PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m"}
 OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands", "geopackage",
                "figures"}
@@ -142,6 +144,23 @@ class Receiver:
 
 
 @dataclass(frozen=True)
+class ReceiverGrid:
+    """A ``[[receiver_grids]]`` table: points every ``spacing_m`` [m] in x and y, ``height_m``
+    [m] above the nearest road surface, over ``bbox_m`` = (xmin, ymin, xmax, ymax) in network
+    coordinates [m], or within ``buffer_m`` [m] (plan distance) of the roads (of ``edges`` only,
+    where given); ``allow_large``: more points than the limit
+    (:data:`hvsumo.run.noise_maps.MAX_GRID_POINTS`)."""
+
+    name: str
+    spacing_m: float
+    height_m: float = 4.0
+    bbox_m: tuple[float, float, float, float] | None = None
+    buffer_m: float | None = None
+    edges: tuple[str, ...] = ()
+    allow_large: bool = False
+
+
+@dataclass(frozen=True)
 class PropagationSpec:
     """ISO 9613-2 settings: ground factor G (one value, or source, middle and receiver regions)
     [0..1], air temperature [°C] and relative humidity [%]; on a network that is not one road,
@@ -189,6 +208,7 @@ class Scenario:
     emission: EmissionSpec = EmissionSpec()
     receivers: tuple[Receiver, ...] = ()
     propagation: PropagationSpec = PropagationSpec()
+    receiver_grids: tuple[ReceiverGrid, ...] = ()
     text: str = field(repr=False, default="")
     #: the user's SUMO scenario: its .sumocfg (None: ``network`` or ``profile``), its route and
     #: additional files (from the .sumocfg, or ``routes`` and ``additional``), and the SUMO time
@@ -309,7 +329,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         raise InputError(f"TOML syntax error: {err}", source) from None
     root = TomlTable(data, "", source)
     root.finish({"scenario", "trucks", "cars", "flows", "output", "emission", "receivers",
-                 "receiver_lines", "propagation"})
+                 "receiver_lines", "propagation", "receiver_grids"})
     base = path.parent
 
     sc = TomlTable(data.get("scenario", {}), "scenario", source, SCENARIO_KEYS)
@@ -447,7 +467,11 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                             check=lambda v: 10 <= v <= 100, expect="in [10, 100] %"),
         cutoff_m=pr.get("cutoff_m", float, default=1000.0, check=lambda v: 0 < v <= 100_000,
                         expect="a distance in (0, 100000] m"))
+    grids = _receiver_grids(data.get("receiver_grids", []), source)
+    if grids:
+        _check_slices(output.period_s, start_clock, source)
     return Scenario(sumocfg=cfg, routes=routes, additional=additional, begin_s=begin,
+                    receiver_grids=grids,
                     selections=selections,
                     path=path, name=name, duration_s=duration, step_s=step, seed=seed,
                     step_method=step_method,
@@ -596,6 +620,58 @@ def _is_ground(value) -> bool:
     values = value if isinstance(value, list) else [value]
     return len(values) in (1, 3) and all(_is_number(g) and 0 <= g <= 1 for g in values) and (
         not isinstance(value, list) or len(values) == 3)
+
+
+def _receiver_grids(tables, source: str) -> tuple[ReceiverGrid, ...]:
+    """The ``[[receiver_grids]]`` tables (:class:`ReceiverGrid`), validated; unique names."""
+    if not isinstance(tables, list):
+        raise InputError("receiver_grids: expected [[receiver_grids]] tables", source)
+    out = []
+    for i, table in enumerate(tables):
+        g = TomlTable(table, f"receiver_grids[{i}]", source, RECEIVER_GRID_KEYS)
+        name = g.get("name", str, check=lambda v: bool(v) and v.isidentifier(),
+                     expect="a name of letters, digits and _")
+        spacing = g.get("spacing_m", float, check=lambda v: v > 0, expect="a spacing > 0 m")
+        height = g.get("height_m", float, default=4.0, check=lambda v: 0 < v <= 100,
+                       expect="a height in (0, 100] m")
+        if ("bbox_m" in table) == ("buffer_m" in table):
+            raise g._err("bbox_m", "expected exactly one of bbox_m = [xmin, ymin, xmax, ymax] "
+                         "or buffer_m (around the roads)")
+        bbox = buffer = None
+        if "bbox_m" in table:
+            bbox = g.get("bbox_m", list, check=lambda v: len(v) == 4 and all(
+                _is_number(x) and math.isfinite(x) for x in v),
+                expect="[xmin, ymin, xmax, ymax] in network coordinates [m]")
+            bbox = tuple(float(x) for x in bbox)
+            if not (bbox[0] < bbox[2] and bbox[1] < bbox[3]):
+                raise g._err("bbox_m", f"{list(bbox)} is empty or inverted; expected xmin < "
+                             "xmax and ymin < ymax")
+            if "edges" in table:
+                raise g._err("edges", "is given with bbox_m; expected edges with buffer_m")
+        else:
+            buffer = g.get("buffer_m", float, check=lambda v: v > 0,
+                           expect="a distance > 0 m around the roads")
+        edges = g.get("edges", list, default=[], check=lambda v: all(
+            isinstance(e, str) and e for e in v), expect="a list of edge ids")
+        out.append(ReceiverGrid(name, spacing, height, bbox, buffer, tuple(edges),
+                                g.get("allow_large", bool, default=False)))
+        g.finish()
+    names = [g.name for g in out]
+    duplicate = next((n for n in names if names.count(n) > 1), None)
+    if duplicate:
+        raise InputError(f"receiver_grids: the name '{duplicate}' is used twice; expected "
+                         "unique names", source)
+    return tuple(out)
+
+
+def _check_slices(period_s: float, start_clock_s: float, source: str) -> None:
+    """With receiver grids the map's periods are cut from the slices of ``[output] period_s``
+    (:func:`hvsumo.noise_map.map_periods`): each must lie within one clock hour."""
+    if abs(3600.0 / period_s - round(3600.0 / period_s)) > 1e-9 or \
+            abs(start_clock_s / period_s - round(start_clock_s / period_s)) > 1e-9:
+        raise InputError(f"output.period_s: {period_s:g} s with receiver_grids; expected a "
+                         "divisor of 3600 s (e.g. 900, 3600) on whose multiples the start "
+                         "time falls, so that each slice lies within one clock hour", source)
 
 
 def _receivers(tables, lines, source: str) -> tuple[Receiver, ...]:

@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "hvsumo"
 LAYERS = {
     1: ["errors", "lazy", "decibel", "octaves", "grouping", "dynamics", "braking", "fleet",
         "profile", "propagation", "cortn", "metrics", "pointsources", "element_emission",
-        "vehicle_stats",
+        "noise_map", "vehicle_stats",
         "elevation", "terrain", "ground_areas", "screening", "emission.*"],
     2: ["bundled", "files", "trace", "sumo_inputs", "scenario", "studies.study", "processes",
         "interrupts", "allocator", "proj_data", "terrain_file"],

@@ -35,7 +35,29 @@ def _edit(old: str, new: str) -> str:
     return GOOD.replace(old, new, 1)
 
 
+def _grid(keys: str, before: str = "") -> str:
+    """GOOD with a [[receiver_grids]] table of *keys* (and *before* it)."""
+    return f'{GOOD}{before}[[receiver_grids]]\nname = "g"\n{keys}\n'
+
+
 SCENARIO_CASES = {
+    "grid spacing zero": (_grid("spacing_m = 0\nbbox_m = [0, 0, 100, 100]"),
+                          "receiver_grids[0].spacing_m: expected a spacing > 0 m"),
+    "grid bbox inverted": (_grid("spacing_m = 10\nbbox_m = [100, 0, 0, 100]"),
+                           "receiver_grids[0].bbox_m: [100.0, 0.0, 0.0, 100.0] is empty or "
+                           "inverted"),
+    "grid bbox empty": (_grid("spacing_m = 10\nbbox_m = [0, 50, 100, 50]"),
+                        "receiver_grids[0].bbox_m: [0.0, 50.0, 100.0, 50.0] is empty"),
+    "grid bbox and buffer": (_grid("spacing_m = 10\nbbox_m = [0, 0, 9, 9]\nbuffer_m = 5"),
+                             "receiver_grids[0].bbox_m: expected exactly one of bbox_m"),
+    # 2001 × 601 points at 1 m: over the limit of 100,000 (hvsumo.run.noise_maps.MAX_GRID_POINTS)
+    "grid too large": (_grid("spacing_m = 1\nbbox_m = [0, 0, 2000, 600]"),
+                       "receiver_grids[0].spacing_m: 1 m gives 1,202,601 points, more than "
+                       "100,000 (about "),
+    "grid slices across hours": (_grid("spacing_m = 10\nbbox_m = [0, 0, 100, 100]",
+                                       "[output]\nperiod_s = 700\n"),
+                                 "output.period_s: 700 s with receiver_grids; expected a "
+                                 "divisor of 3600 s"),
     "toml syntax": (_edit('name = "test"', 'name = "test'), "TOML syntax error"),
     "unknown top-level table": (GOOD + "[outputs]\n", "unknown key (did you mean 'output'?)"),
     "unknown scenario key": (_edit("seed = 1", "sed = 1"),
@@ -151,6 +173,8 @@ def test_bad_scenario(tmp_path, capsys, text, message):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert str(path) in err and message in err
+    # nothing written (the folder, and SUMO's, made empty before the check)
+    assert not [p for p in (tmp_path / "out").rglob("*") if p.is_file()]
 
 
 PROFILE_CASES = {

@@ -11,6 +11,8 @@ seed, scenario, versions), written into the PNG's text chunks.
 * :mod:`~hvsumo.plots.maps`: :func:`figure_point_source_map` (a traffic stream along the road),
   :func:`figure_network_map` (the emission map on a network's plan),
   :func:`figure_descent` (one heavy vehicle down the descent);
+* :mod:`~hvsumo.plots.noise_maps`: :func:`figure_noise_map` (a receiver grid's levels in the
+  NF S31-130 classes on the road plan);
 * :mod:`~hvsumo.plots.comparisons`: :func:`figure_comparison` (plugin against speed-limit
   trucks), :func:`figure_models` (the emission models), their views by grade on a network that
   is not one road (:func:`figure_comparison_by_grade`, :func:`figure_models_by_grade`),
@@ -37,6 +39,7 @@ from hvsumo.plots.comparisons import (
 from hvsumo.plots.fleet import figure_fleet
 from hvsumo.plots.layout import COLORS, DPI, RUN_COLORS
 from hvsumo.plots.maps import figure_descent, figure_network_map, figure_point_source_map
+from hvsumo.plots.noise_maps import figure_noise_map
 from hvsumo.plots.panels import PROPAGATION_NOTE
 from hvsumo.plots.paper import figure_contributions, figure_grade_speed, figure_levels_vs_speed
 from hvsumo.plots.receivers import figure_level_against_distance, figure_receiver_history
@@ -57,6 +60,7 @@ __all__ = [
     "figure_models",
     "figure_models_by_grade",
     "figure_network_map",
+    "figure_noise_map",
     "figure_point_source_map",
     "figure_receiver_comparison",
     "figure_receiver_history",

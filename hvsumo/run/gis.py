@@ -46,6 +46,8 @@ RECEIVERS_LAYER = "receivers"
 POINT_SOURCES_LAYER = "point_sources"
 #: The point-source map of a network that is not one road: a line per lane element and period.
 POINT_SOURCE_LINES_LAYER = "point_source_map"
+#: The noise maps' contour polygons (:func:`hvsumo.run.noise_maps.contours`).
+NOISE_CONTOURS_LAYER = "noise_contours"
 
 #: Columns a receivers table needs: its position in network coordinates [m].
 RECEIVER_XYZ = ("x_m", "y_m", "z_m")
@@ -179,7 +181,7 @@ def _line_layer(frame: pd.DataFrame, lines: list[np.ndarray], offset: tuple[floa
 
 def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
                      point_source_map: pd.DataFrame, layout, net_file: str | Path,
-                     lines: list[np.ndarray] | None = None) -> Path:
+                     lines: list[np.ndarray] | None = None, noise_contours=None) -> Path:
     """Write a run's receivers and point-source map as layers of a GeoPackage.
 
     Parameters
@@ -205,6 +207,9 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
         z [m], network coordinates; :meth:`PointSourceMapSink.element_lines
         <hvsumo.run.sinks.PointSourceMapSink.element_lines>`). The map is then written as the
         line layer ``point_source_map`` (LineString Z) instead of the ``point_sources`` points.
+    noise_contours : geopandas.GeoDataFrame, optional
+        The noise maps' contour polygons (:func:`hvsumo.run.noise_maps.contours`, already in
+        the layers' CRS), written as the layer ``noise_contours``.
 
     Returns
     -------
@@ -236,6 +241,10 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
     else:
         xyz = _point_source_xyz(point_source_map, layout)
         layers.append((POINT_SOURCES_LAYER, _layer(point_source_map, xyz, offset, crs)))
+    if noise_contours is not None:
+        layers.append((NOISE_CONTOURS_LAYER, noise_contours))
+    geometry_types = {POINT_SOURCE_LINES_LAYER: "LineString Z",
+                      NOISE_CONTOURS_LAYER: "MultiPolygon"}
     with atomic_path(path) as tmp:
         tmp.unlink()  # GDAL creates the GeoPackage itself
         with warnings.catch_warnings():
@@ -244,6 +253,5 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
             for k, (name, gdf) in enumerate(layers):
                 gdf.to_file(tmp, layer=name, driver="GPKG", engine="pyogrio",
                             mode="w" if k == 0 else "a",
-                            geometry_type="LineString Z" if name == POINT_SOURCE_LINES_LAYER
-                            else "Point Z")
+                            geometry_type=geometry_types.get(name, "Point Z"))
     return path

@@ -241,6 +241,8 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     for line in notices:
         print(f"hvsumo: {line}", file=sys.stderr)
     layout = NetworkLayout.from_net(net)
+    # the receiver grids placed (and checked) before anything of the run is written
+    grids = _place_grids(scenario, layout) if scenario.receiver_grids else None
     routes = write_demand(scenario, dict(layout.routes), out / "sumo" / "routes.rou.xml",
                           trucks_by_sumo=trucks == "sumo")
     # from here on the scenario's trucks are the driven vTypes (vType id → TruckSpec)
@@ -299,10 +301,64 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         if sinks is None:  # stopped while the streams were being opened: nothing to sum up
             raise KeyboardInterrupt
         outputs = _write_outputs(ctx, stepped, sinks, partial, timing, figures,
-                                 decoder.silent_vehicles, notices)
+                                 decoder.silent_vehicles, notices, grids)
     if partial:
         raise KeyboardInterrupt
     return outputs
+
+
+def _place_grids(scenario: Scenario, layout: NetworkLayout):
+    """The scenario's receiver grids placed on *layout*
+    (:func:`~hvsumo.run.noise_maps.place_grids`) and the middle of every road element
+    (x, y, z) [m], which the grids' heights and the energy path take."""
+    from hvsumo.run.noise_maps import place_grids
+    from hvsumo.run.sinks import ElementEmissionSink
+
+    spec = scenario.output
+    elements = ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s, scenario.step_s,
+                                   [0.0], [0.0])
+    xyz = elements.element_keys(np.arange(elements.emission.n_elements))[
+        ["x_m", "y_m", "z_m"]].to_numpy(float)
+    return place_grids(scenario.receiver_grids, layout, len(xyz), str(scenario.path)), xyz
+
+
+def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dict,
+                figures: FigureProcess | None) -> object:
+    """The receiver grids' levels by the energy path: ``grid_levels.parquet``, the GeoTIFFs
+    and (with *figures*) a figure per grid and period; returns the contour layer for
+    ``run.gpkg`` (:mod:`hvsumo.run.noise_maps`)."""
+    from hvsumo.run.figures import write_noise_map_figures
+    from hvsumo.run.noise_maps import (
+        LEVEL_COLUMNS,
+        contours,
+        crs_and_offset,
+        grid_levels,
+        level_table,
+        raster,
+        write_noise_maps,
+    )
+
+    placed, xyz = grids
+    scenario, layout, out = ctx.scenario, ctx.layout, ctx.out
+    emission = sinks.elements.emission
+    levels = [grid_levels(g, emission.energy, emission.covered_s, xyz, sinks.elements.height_m,
+                          scenario.propagation, emission.period_s, scenario.start_clock_s,
+                          cutoff=not layout.corridor) for g in placed]
+    write_table(out / "grid_levels.parquet", level_table(placed, levels), ctx.metadata)
+    summary["outputs"].update(grid_levels="grid_levels.parquet",
+                              noise_maps=write_noise_maps(out, placed, levels, ctx.net,
+                                                          ctx.metadata))
+    if figures is not None:
+        roads = [layout.centre_lines[d][:, 1:3] for d in layout.roads] if layout.corridor \
+            else [s[:, :2] for s in layout.network.shapes]
+        # row i at ys[i], as contourf takes it
+        maps = [(g.name, g.xs, g.ys, {m: raster(g, got[m])[::-1] for m in LEVEL_COLUMNS
+                                      if m in got}) for g, got in zip(placed, levels,
+                                                                      strict=True)]
+        figures.submit(write_noise_map_figures, out, scenario, maps, roads,
+                       None if receivers is None else receivers[["x_m", "y_m"]].to_numpy(float),
+                       ctx.metadata)
+    return contours(placed, levels, *crs_and_offset(ctx.net))
 
 
 def _anywhere(receivers) -> tuple:
@@ -427,8 +483,11 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 
     import hvsumo.run.sinks  # noqa: F401  (pandas)
 
-    if _writes_geopackage(scenario.output, receivers is not None):
+    if _writes_geopackage(scenario.output, receivers is not None or
+                          bool(scenario.receiver_grids)):
         import geopandas  # noqa: F401  (imported by hvsumo.run.gis where used)
+    if scenario.receiver_grids:
+        import rasterio  # noqa: F401  (the noise maps' GeoTIFFs)
     if receivers is not None:
         import hvsumo.run.cortn_estimate  # noqa: F401
 
@@ -475,7 +534,7 @@ def _type_counts(ctx: RunContext, vehicles: pd.DataFrame, silent: dict[str, set[
 def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: bool,
                    timing: RunTiming, figures: FigureProcess | None = None,
                    silent: dict[str, set[str]] | None = None,
-                   notices: list[str] = ()) -> RunResult:
+                   notices: list[str] = (), grids=None) -> RunResult:
     """The tables, figures and summary of a run (each written whole, then renamed); the run's
     figures are drawn in *figures* (:class:`~hvsumo.run.figure_process.FigureProcess`) meanwhile."""
     scenario, out, layout, metadata = ctx.scenario, ctx.out, ctx.layout, ctx.metadata
@@ -549,10 +608,13 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
-    if _writes_geopackage(spec, receivers is not None):
+    noise_contours = None if grids is None else _noise_maps(
+        ctx, sinks, grids, receivers, summary, figures if drawing else None)
+    if _writes_geopackage(spec, receivers is not None or grids is not None):
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 
-        write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines)
+        write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines,
+                         noise_contours=noise_contours)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
         # Figure 1's path, Figures 2-3 (in sumo/), the maps' and the receivers' figures
