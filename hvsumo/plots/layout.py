@@ -55,9 +55,10 @@ DISTANCE_LABEL = "Distance along the road [m]"
 _TITLE_MARGIN_IN = 0.05
 #: Titles are not wrapped narrower than this [characters].
 _MIN_TITLE_CHARS = 12
-#: A title narrower than this fraction of the figure's width fits wherever the layout puts it
-#: (it is centred over axes at least this wide), so it needs no layout to check it.
-_SAFE_TITLE_FRACTION = 0.6
+#: How far the constrained layout may move an axes' centre from the centre of its grid column:
+#: half the difference of its left and right decorations (tick labels and axis label on the
+#: left, about 0.8 in, against nearly none on the right) [inches].
+_MAX_AXES_SHIFT_IN = 0.5
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, size: tuple[float, float] = (8.0, 4.5),
@@ -112,20 +113,34 @@ def outside_legend(fig: Figure, handles: Sequence, labels: Sequence[str]) -> Non
                fontsize="small", frameon=False)
 
 
-def _titles(fig: Figure) -> list[Text]:
-    """The non-empty titles of *fig*: each axes' title and the figure's texts (its
-    suptitle)."""
-    return [t for t in [*(ax.title for ax in fig.axes), *fig.texts] if t.get_text()]
+def _title_room(fig: Figure) -> list[tuple[Text, float]]:
+    """Each non-empty title of *fig* with the width it may take [px]: twice the distance from
+    where it is centred to the nearer edge of the figure, less the margins. A suptitle is
+    centred at its own x; an axes' title over its axes, which the layout keeps within
+    :data:`_MAX_AXES_SHIFT_IN` of its grid column's centre."""
+    width, dpi = fig.bbox.width, fig.dpi
+    room = []
+    for text in fig.texts:
+        if text.get_text():
+            x = text.get_position()[0]
+            room.append((text, 2 * min(x, 1 - x) * width - 2 * _TITLE_MARGIN_IN * dpi))
+    for ax in fig.axes:
+        spec = ax.get_subplotspec()
+        if not ax.title.get_text() or spec is None:
+            continue
+        columns = spec.get_gridspec().ncols
+        x = (spec.colspan.start + spec.colspan.stop) / 2 / columns
+        room.append((ax.title, 2 * (min(x, 1 - x) * width
+                                    - (_MAX_AXES_SHIFT_IN + _TITLE_MARGIN_IN) * dpi)))
+    return room
 
 
-def _wrap_to_fit(text: Text, room: float, renderer: RendererBase) -> None:
-    """Wrap *text* (a title whose window extent overflows by *room* < 0 [px] on its tighter
-    side) so that it fits, keeping its line breaks. A line too wide is broken after its first
-    ": " if both parts fit (titles are mostly "<scenario>: <what>"), else at word boundaries
-    onto as few lines as fit, as even in length as those lines allow (no word left alone)."""
+def _wrap_to_fit(text: Text, available: float, renderer: RendererBase) -> None:
+    """Wrap *text* (a centred title) to lines at most *available* [px] wide, keeping its line
+    breaks. A line too wide is broken after its first ": " if both parts fit (titles are mostly
+    "<scenario>: <what>"), else at word boundaries onto as few lines as fit, as even in length
+    as those lines allow (no word left alone)."""
     lines = text.get_text().split("\n")
-    centred = text.get_horizontalalignment() == "center"
-    available = text.get_window_extent(renderer).width + (2 if centred else 1) * room
 
     def width(s: str) -> float:
         text.set_text(s)
@@ -154,24 +169,17 @@ def _fill(line: str, chars: int) -> str:
 
 
 def fit_titles(fig: Figure) -> None:
-    """Wrap every title of *fig* that would run past the figure's left or right edge.
+    """Wrap every title of *fig* that could run past the figure's left or right edge.
 
-    Where a title sits is known only after the layout, so a figure with a title wider than
-    :data:`_SAFE_TITLE_FRACTION` of the figure is laid out once (without rendering) to measure
-    it; the layout at saving then makes room for the extra lines.
+    Where a title sits is known exactly only after the layout, which costs as much as drawing
+    the figure; so each title's room is bounded from where its axes' grid column puts it
+    (:func:`_title_room`), and only its own text is measured. The layout at saving then makes
+    room for the extra lines.
     """
     renderer = fig.canvas.get_renderer()
-    titles = _titles(fig)
-    wide = _SAFE_TITLE_FRACTION * fig.bbox.width
-    if not any(t.get_window_extent(renderer).width > wide for t in titles):
-        return
-    fig.draw_without_rendering()
-    margin = _TITLE_MARGIN_IN * fig.dpi
-    for text in titles:
-        box = text.get_window_extent(renderer)
-        room = min(box.x0 - fig.bbox.x0, fig.bbox.x1 - box.x1) - margin
-        if room < 0:
-            _wrap_to_fit(text, room, renderer)
+    for text, available in _title_room(fig):
+        if text.get_window_extent(renderer).width > available:
+            _wrap_to_fit(text, available, renderer)
 
 
 def save(fig: Figure, path: str | Path, metadata: Mapping[str, str] | None = None) -> Path:
@@ -180,6 +188,11 @@ def save(fig: Figure, path: str | Path, metadata: Mapping[str, str] | None = Non
     wrapped first (:func:`fit_titles`)."""
     path = Path(path)
     fit_titles(fig)
+    if fig.get_layout_engine() is not None:
+        # the layout once, then none: savefig would lay the figure out twice (a draw to lay
+        # it out, and the layout again when it draws)
+        fig.draw_without_rendering()
+        fig.set_layout_engine(None)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=DPI, format="png", metadata=dict(metadata or {}),
                     pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})

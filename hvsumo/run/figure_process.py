@@ -1,23 +1,28 @@
-"""A process of its own that draws a run's figures while the run does its other work.
+"""Processes of their own that draw a run's figures while the run does its other work.
 
-Drawing the paper's figures, the point-source map and the receivers' figures takes more than a
-second of matplotlib, which the run's own process would otherwise spend after its passes.
-:class:`FigureProcess` starts a child (:func:`hvsumo.processes.start_child`) as the run starts,
-which imports matplotlib and pandas while SUMO steps and draws each job as it comes: Figure 1
-(it needs nothing of the run) while SUMO steps, Figures 2-3 during the passes once their
-reference trucks have left the road, the maps and the receivers' figures after the passes while
-the run writes its tables and GeoPackage. A run that draws no figures (a stop) closes the pipe
-and the child ends.
+Drawing the paper's figures, the maps and the receivers' figures takes seconds of matplotlib,
+which the run's own process would otherwise spend after its passes. :class:`FigureProcess`
+starts :data:`FIGURE_WORKERS` children (:func:`hvsumo.processes.start_child`) as the run
+starts, which import matplotlib and pandas while SUMO steps. Each job goes to the first child
+that is free (it asks for one by a byte on its stdout), so after the passes the figures are
+drawn on both cores while the run writes its tables and GeoPackage; :meth:`FigureProcess.submit`
+never waits for a child (a thread per child feeds it). Figure 1 (it needs nothing of the run)
+is drawn while SUMO steps. A run that draws no figures (a stop) closes the pipes and the
+children end.
 """
 
 from __future__ import annotations
 
 import contextlib
+import os
 import pickle
+import queue
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
+from hvsumo.errors import SimulationError
 from hvsumo.processes import (
     die_with_parent,
     end_child,
@@ -27,51 +32,90 @@ from hvsumo.processes import (
     write_result,
 )
 
-#: The child's code.
+#: The children's code.
 CHILD_CODE = "from hvsumo.run.figure_process import main; main()"
+#: Children drawing at once: the machine's cores, at most 2 (a run's figures after its passes
+#: are a handful of jobs; each child holds matplotlib, about 100 MB).
+FIGURE_WORKERS = max(1, min(2, os.cpu_count() or 1))
+#: What a child writes to its stdout when it is ready for the next job.
+READY = b"r"
 
 
 class FigureProcess:
-    """The figure child of a run; *work_dir* holds its result file. A context manager (its exit
-    ends the child, dropping what was not drawn)."""
+    """The figure children of a run; *work_dir* holds their result files. A context manager
+    (its exit ends the children, dropping what was not drawn)."""
 
-    def __init__(self, work_dir: Path):
+    def __init__(self, work_dir: Path, workers: int = FIGURE_WORKERS):
         work_dir.mkdir(parents=True, exist_ok=True)
-        self._result = work_dir / "figures_result.pickle"
-        self._result.unlink(missing_ok=True)
-        self._child = start_child(CHILD_CODE, str(self._result), stdin=subprocess.PIPE)
+        self._jobs: queue.Queue = queue.Queue()
+        self._submitted = 0
+        self._results = [work_dir / f"figures_result_{k}.pickle" for k in range(workers)]
+        self._children, self._feeders = [], []
+        for path in self._results:
+            path.unlink(missing_ok=True)
+            child = start_child(CHILD_CODE, str(path), stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE)
+            feeder = threading.Thread(target=self._feed, args=(child,), daemon=True)
+            feeder.start()
+            self._children.append(child)
+            self._feeders.append(feeder)
+
+    def _feed(self, child: subprocess.Popen) -> None:
+        """(A thread per child.) Each time *child* asks, hand it the next job; at the end of
+        the jobs (None), close its stdin. A child that died leaves its jobs to the others."""
+        with contextlib.suppress(BrokenPipeError, OSError, ValueError):
+            while child.stdout.read(1) == READY:
+                job = self._jobs.get()
+                if job is None:
+                    self._jobs.put(None)  # for the other children
+                    break
+                child.stdin.write(job)
+                child.stdin.flush()
+        with contextlib.suppress(BrokenPipeError, OSError):
+            child.stdin.close()
 
     def submit(self, draw, *args) -> None:
-        """Have the child run ``draw(*args)`` (a module-level function, picklable arguments)
-        after the jobs submitted before."""
-        with contextlib.suppress(BrokenPipeError):  # a child that died: result() says so
-            self._child.stdin.write(pickle.dumps((draw, args)))
-            self._child.stdin.flush()
+        """Have a child run ``draw(*args)`` (a module-level function, picklable arguments);
+        jobs start in the order submitted. Returns at once."""
+        self._jobs.put(pickle.dumps((self._submitted, draw, args)))
+        self._submitted += 1
 
     def result(self) -> list:
-        """What each ``draw`` returned, in the order submitted, once the child has drawn them
-        all (no more jobs after this).
+        """What each ``draw`` returned, in the order submitted, once the children have drawn
+        them all (no more jobs after this).
 
         Raises
         ------
         InputError
             As ``draw`` raised it (a table without the columns a figure needs).
         SimulationError
-            If drawing failed otherwise, or the child ended without a result.
+            If drawing failed otherwise, or a child ended without a result.
         """
-        with contextlib.suppress(BrokenPipeError):
-            self._child.stdin.close()
-        self._child.wait()
-        return read_result(self._result, self._child, "the figures' process")
+        self._jobs.put(None)
+        for child, feeder in zip(self._children, self._feeders, strict=True):
+            feeder.join()
+            child.wait()
+        drawn = {}
+        for child, path in zip(self._children, self._results, strict=True):
+            drawn.update(read_result(path, child, "the figures' process"))
+        missing = [k for k in range(self._submitted) if k not in drawn]
+        if missing:
+            raise SimulationError(f"the figures' processes ended without drawing job "
+                                  f"{missing[0]} (killed, or out of memory?)")
+        return [drawn[k] for k in range(self._submitted)]
 
     @property
     def returncode(self) -> int | None:
-        """The child's exit status, None while it runs."""
-        return self._child.poll()
+        """The children's largest exit status, None while one runs."""
+        codes = [child.poll() for child in self._children]
+        return None if None in codes else max(codes)
 
     def close(self) -> None:
-        end_child(self._child)  # no figures: the child ends after its imports
-        self._result.unlink(missing_ok=True)
+        self._jobs.put(None)
+        for child in self._children:
+            end_child(child)  # no figures: a child ends after its imports
+        for path in self._results:
+            path.unlink(missing_ok=True)
 
     def __enter__(self) -> FigureProcess:
         return self
@@ -81,20 +125,26 @@ class FigureProcess:
 
 
 def main() -> None:
-    """The child: import the figures' modules, run each ``(draw, args)`` read from stdin as it
-    comes, and at the end of its input write the list of what they returned, or the first
-    error, to the result file argv[1] (:func:`~hvsumo.processes.write_result`)."""
+    """A child: import the figures' modules, then ask for jobs (:data:`READY` on stdout) and
+    run each ``(index, draw, args)`` read from stdin; at the end of its input write what each
+    returned by index, or the first error, to the result file argv[1]
+    (:func:`~hvsumo.processes.write_result`)."""
     die_with_parent()
     import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
 
-    def draw_all() -> list:
-        drawn = []
+    ask = os.fdopen(os.dup(1), "wb", buffering=0)
+    os.dup2(2, 1)  # what a figure prints goes to stderr, not into the requests for jobs
+
+    def draw_all() -> dict:
+        drawn = {}
         while True:
+            with contextlib.suppress(BrokenPipeError):
+                ask.write(READY)
             try:
-                draw, args = pickle.load(sys.stdin.buffer)
+                index, draw, args = pickle.load(sys.stdin.buffer)
             except EOFError:
                 return drawn
-            drawn.append(draw(*args))
+            drawn[index] = draw(*args)
 
     write_result(Path(sys.argv[1]), draw_all)
     exit_at_once()  # every figure is written: the run need not wait for matplotlib's teardown

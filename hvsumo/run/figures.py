@@ -43,28 +43,37 @@ def receiver_series(path: Path, names: list[str]) -> pd.DataFrame:
     return table.to_pandas()
 
 
-def write_receiver_figures(out: Path, scenario: Scenario, receivers: pd.DataFrame,
-                           events: pd.DataFrame, metadata: dict[str, str]) -> list:
-    """The receivers' time histories (:data:`MAX_HISTORY_FIGURES`) and, with receiver lines,
-    their level against distance, CoRTN's L10 beside it."""
+def history_receivers(receivers: pd.DataFrame) -> list[str]:
+    """The receivers whose time histories are drawn: those off the receiver lines (at most
+    :data:`MAX_HISTORY_FIGURES`), with none the loudest receiver."""
+    alone = receivers[receivers.line == ""]
+    chosen = alone if len(alone) else receivers.nlargest(1, "LAeq_dBA")
+    return chosen.name.tolist()[:MAX_HISTORY_FIGURES]
 
+
+def write_receiver_histories(out: Path, scenario: Scenario, names: list[str],
+                             events: pd.DataFrame, metadata: dict[str, str]) -> list:
+    """The time histories of the receivers *names* (``receiver_<name>.png``), their step
+    levels read from ``receiver_levels.parquet``."""
     from hvsumo import plots
 
-    written = []
-    alone = receivers[receivers.line == ""]
-    chosen = (alone if len(alone) else receivers.nlargest(1, "LAeq_dBA")).name.tolist()
-    levels = receiver_series(out / "receiver_levels.parquet", chosen[:MAX_HISTORY_FIGURES])
-    for name in chosen[:MAX_HISTORY_FIGURES]:
-        written.append(plots.figure_receiver_history(
-            out / f"receiver_{name}.png", levels, events, name,
-            title=f"{scenario.name}: {name}", metadata=metadata))
-    if (receivers.line != "").any():
-        cortn = "cortn_LA10_18h_dBA" if receivers.cortn_LA10_18h_dBA.notna().all() \
-            else "cortn_LA10_1h_dBA"
-        written.append(plots.figure_level_against_distance(
-            out / "receiver_lines.png", receivers.assign(cortn_LA10_dBA=receivers[cortn]),
-            title=scenario.name, metadata=metadata))
-    return [p.name for p in written]
+    levels = receiver_series(out / "receiver_levels.parquet", names)
+    return [plots.figure_receiver_history(
+        out / f"receiver_{name}.png", levels, events, name,
+        title=f"{scenario.name}: {name}", metadata=metadata).name for name in names]
+
+
+def write_receiver_lines(out: Path, scenario: Scenario, receivers: pd.DataFrame,
+                         metadata: dict[str, str]) -> list:
+    """The receiver lines' level against distance (``receiver_lines.png``), CoRTN's L10
+    beside it."""
+    from hvsumo import plots
+
+    cortn = "cortn_LA10_18h_dBA" if receivers.cortn_LA10_18h_dBA.notna().all() \
+        else "cortn_LA10_1h_dBA"
+    return [plots.figure_level_against_distance(
+        out / "receiver_lines.png", receivers.assign(cortn_LA10_dBA=receivers[cortn]),
+        title=scenario.name, metadata=metadata).name]
 
 
 def draw_figure_1(path: Path, scenario: Scenario, metadata: dict[str, str]) -> Path:
@@ -116,48 +125,47 @@ def route_figure_names(type_id: str, first: bool) -> tuple[str, str]:
     return tuple(name.replace(".png", f"_{safe}.png") for name in (FIGURE_2, FIGURE_3))
 
 
-def write_route_figures(directory: Path, scenario: Scenario, traces: dict[str, pd.DataFrame],
-                        reference_trucks: dict[str, pd.DataFrame],
-                        metadata: dict[str, str]) -> list:
-    """Figures 2-3 on a network that is not one road, in *directory*: per truck type its first
-    vehicle along its own route (x: the distance along its route,
-    :func:`~hvsumo.run.routes.distance_along_route`). Figure 2: the grade and the speed it
-    drove, beside the analytic full-throttle speed on the grade profile of its route (its
-    front's z, :func:`~hvsumo.run.routes.route_profile`: what the truck could do with no
-    traffic, lights or speed limit other than its own max speed); Figure 3: its rolling, engine
-    and total levels at each point source it crossed. One pair per truck type
-    (:func:`route_figure_names`); none for a type whose truck crossed fewer than two sources."""
+def route_figure_types(traces: dict[str, pd.DataFrame],
+                       reference_trucks: dict[str, pd.DataFrame]) -> list[str]:
+    """The truck types that get Figures 2-3 along their own route: those whose first truck
+    crossed at least two point sources."""
+    return [t for t in traces if len(reference_trucks.get(t, ())) >= 2]
+
+
+def write_route_figures(directory: Path, scenario: Scenario, type_id: str, trace: pd.DataFrame,
+                        crossed: pd.DataFrame, metadata: dict[str, str], first: bool) -> list:
+    """Figures 2-3 of one truck type on a network that is not one road, in *directory*: its
+    first vehicle along its own route (x: the distance along its route,
+    :func:`~hvsumo.run.routes.distance_along_route`; names by :func:`route_figure_names`).
+    Figure 2: the grade and the speed it drove, beside the analytic full-throttle speed on the
+    grade profile of its route (its front's z, :func:`~hvsumo.run.routes.route_profile`: what
+    the truck could do with no traffic, lights or speed limit other than its own max speed);
+    Figure 3: its rolling, engine and total levels at each point source it crossed
+    (*crossed*)."""
     from hvsumo import plots
     from hvsumo.run.routes import route_profile
 
     label = "Distance along its route [m]"
-    written = []
-    for type_id, trace in traces.items():
-        crossed = reference_trucks.get(type_id)
-        if crossed is None or len(crossed) < 2:
-            continue
-        spec, vid = scenario.trucks[type_id], trace.vehicle_id.iloc[0]
-        fig2, fig3 = route_figure_names(type_id, not written)
-        route = (f"{vid}'s route ({trace.route_m.iloc[-1]:,.0f} m: "
-                 f"{trace.edge.iloc[0]} to {trace.edge.iloc[-1]})")
-        runs = {}
-        profile = route_profile(trace.route_m.to_numpy(), trace.z_m.to_numpy(),
-                                f"{vid}'s route")
-        if profile is not None:
-            v0 = min(float(trace.speed_kmh.iloc[0]), spec.max_speed_kmh) / 3.6
-            solved = noise_profiles([spec], profile, [v0], emission=scenario.emission)[0]
-            runs[f"{type_id}: analytic full throttle"] = solved
-        runs[f"{type_id}: SUMO ({vid})"] = trace.rename(columns={"route_m": "chainage_m"})
-        plots.figure_grade_speed(directory / fig2, runs,
-                                 title=f"{scenario.name}: grade and speed along {route}",
-                                 xlabel=label, metadata=metadata)
-        plots.figure_contributions(
-            directory / fig3, crossed.drop(columns="pos_m").rename(
-                columns={"route_m": "chainage_m"}),
-            title=f"{scenario.name}: {vid} ({spec.name}) along its route", xlabel=label,
-            metadata=metadata)
-        written += [fig2, fig3]
-    return written
+    spec, vid = scenario.trucks[type_id], trace.vehicle_id.iloc[0]
+    fig2, fig3 = route_figure_names(type_id, first)
+    route = (f"{vid}'s route ({trace.route_m.iloc[-1]:,.0f} m: "
+             f"{trace.edge.iloc[0]} to {trace.edge.iloc[-1]})")
+    runs = {}
+    profile = route_profile(trace.route_m.to_numpy(), trace.z_m.to_numpy(), f"{vid}'s route")
+    if profile is not None:
+        v0 = min(float(trace.speed_kmh.iloc[0]), spec.max_speed_kmh) / 3.6
+        solved = noise_profiles([spec], profile, [v0], emission=scenario.emission)[0]
+        runs[f"{type_id}: analytic full throttle"] = solved
+    runs[f"{type_id}: SUMO ({vid})"] = trace.rename(columns={"route_m": "chainage_m"})
+    plots.figure_grade_speed(directory / fig2, runs,
+                             title=f"{scenario.name}: grade and speed along {route}",
+                             xlabel=label, metadata=metadata)
+    plots.figure_contributions(
+        directory / fig3, crossed.drop(columns="pos_m").rename(
+            columns={"route_m": "chainage_m"}),
+        title=f"{scenario.name}: {vid} ({spec.name}) along its route", xlabel=label,
+        metadata=metadata)
+    return [fig2, fig3]
 
 
 #: The emission map on the plan of a network that is not one road.

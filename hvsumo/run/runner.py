@@ -29,16 +29,19 @@ from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.profile import GradeProfile
-from hvsumo.run.figure_process import FigureProcess
+from hvsumo.run.figure_process import FIGURE_WORKERS, FigureProcess
 from hvsumo.run.figures import (
     FIGURE_1,
     FIGURE_2,
     FIGURE_3,
     draw_figure_1,
+    history_receivers,
+    route_figure_types,
     write_map_figures,
     write_network_map_figure,
     write_paper_figures,
-    write_receiver_figures,
+    write_receiver_histories,
+    write_receiver_lines,
     write_route_figures,
 )
 from hvsumo.scenario import OutputSpec, Scenario
@@ -498,16 +501,24 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         reference_trucks or sinks.receivers) else None
     # the lane elements' centre lines, for the map on the plan and the GeoPackage
     lines = None if layout.corridor else sinks.map.element_lines()
-    if drawing:  # drawn in the figures' process while the tables are written here
+    in_sumo_dir = []  # per job after Figure 1: drawn into sumo/, moved beside the rest
+
+    def draw(into_sumo_dir: bool, job, *args) -> None:
+        figures.submit(job, *args)
+        in_sumo_dir.append(into_sumo_dir)
+
+    if drawing:  # drawn in the figures' processes while the tables are written here
         if layout.corridor:  # along the chainage
-            figures.submit(write_paper_figures, ctx.sumo_dir, scenario,
-                           profile if reference_trucks else None, reference_trucks, metadata)
-            figures.submit(write_map_figures, out, scenario, map_df, metadata,
-                           sinks.references.descent())
+            draw(True, write_paper_figures, ctx.sumo_dir, scenario,
+                 profile if reference_trucks else None, reference_trucks, metadata)
+            draw(False, write_map_figures, out, scenario, map_df, metadata,
+                 sinks.references.descent())
         else:  # each truck type's first vehicle along its own route; the map on the plan
-            figures.submit(write_route_figures, ctx.sumo_dir, scenario,
-                           sinks.references.routes(), reference_trucks, metadata)
-            figures.submit(write_network_map_figure, out, scenario, map_df, lines, metadata)
+            traces = sinks.references.routes()
+            for k, type_id in enumerate(route_figure_types(traces, reference_trucks)):
+                draw(True, write_route_figures, ctx.sumo_dir, scenario, type_id,
+                     traces[type_id], reference_trucks[type_id], metadata, k == 0)
+            draw(False, write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
     receivers = events = None
@@ -521,7 +532,14 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                                         on="name")
         events = at.events()
         if drawing:  # drawn while the tables and the GeoPackage are written here
-            figures.submit(write_receiver_figures, out, scenario, receivers, events, metadata)
+            names = history_receivers(receivers)
+            half = -(-len(names) // FIGURE_WORKERS)  # one job per child, in order
+            for group in (names[k:k + half] for k in range(0, len(names), half)):
+                if group:
+                    draw(False, write_receiver_histories, out, scenario, group,
+                         events[events.receiver.isin(group)], metadata)
+            if (receivers.line != "").any():
+                draw(False, write_receiver_lines, out, scenario, receivers, metadata)
         write_table(out / "receivers.csv", receivers, metadata)
         write_table(out / "receiver_hours.csv", at.hours(), metadata)
         write_table(out / "receiver_events.csv", events, metadata)
@@ -534,10 +552,12 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
-        # Figure 1's path, Figures 2-3 (in sumo/), the maps' and the receivers' figures
-        _, paper, *others = figures.result()
-        for name in (FIGURE_1, *paper):
-            os.replace(ctx.sumo_dir / name, out / name)
-        summary["figures"] = [FIGURE_1, *paper, *sum(others, [])]
+        # Figure 1's path, then the names each job drew (Figures 2-3 in sumo/)
+        _, *drawn = figures.result()
+        os.replace(ctx.sumo_dir / FIGURE_1, out / FIGURE_1)
+        for into_sumo_dir, names in zip(in_sumo_dir, drawn, strict=True):
+            for name in names if into_sumo_dir else ():
+                os.replace(ctx.sumo_dir / name, out / name)
+        summary["figures"] = [FIGURE_1, *sum(drawn, [])]
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
