@@ -78,13 +78,14 @@ class TruckSpec:
         Height of the rolling (tyre–road) noise source above the road [m], in [0, 2]. Default
         0.01 m: the lower point source of Harmonoise/Nord2000, at the tyre–road contact (which
         holds 80 % of rolling noise, and 20 % of propulsion noise, in that two-source model).
-        For the propagation's source heights; not yet used by a run.
+        The height of the rolling part's point source in a run's propagation.
     engine_source_height_m : float
         Height of the engine (propulsion) noise source above the road [m], in [0, 6]. Default
         3.66 m: FHWA TNM's upper heavy-truck subsource (12 ft, about half of a heavy truck's
         source strength, exhaust stack height), taken for the vertical exhaust stack of an
         Australian prime mover (hvsumo's assumption; Harmonoise/Nord2000 would put 80 % of
-        propulsion noise at 0.75 m instead). Not yet used by a run.
+        propulsion noise at 0.75 m instead). The height of the engine part's point source in
+        a run's propagation.
     """
 
     name: str

@@ -16,9 +16,16 @@ from hvsumo import bundled
 from hvsumo.dynamics import TruckSpec
 from hvsumo.emission import EmissionSpec, emission_models
 from hvsumo.emission.cnossos import COEFFICIENT_SETS
+from hvsumo.emission.heights import MAX_SOURCE_HEIGHT_M, source_heights
 from hvsumo.errors import InputError, near_match
 from hvsumo.fleet import PRESETS, preset
-from hvsumo.sumo_inputs import SUMO_VCLASSES, SumoConfig, TruckSelection, read_sumocfg
+from hvsumo.sumo_inputs import (
+    SILENT_VCLASSES,
+    SUMO_VCLASSES,
+    SumoConfig,
+    TruckSelection,
+    read_sumocfg,
+)
 
 #: Bundled scenarios, and the paper's case run by default (in a source checkout or a wheel:
 #: :mod:`hvsumo.bundled`).
@@ -58,7 +65,10 @@ FLOW_KEYS = {"vehicle", "number", "vehs_per_hour", "poisson", "begin_s", "end_s"
              "depart_speed_kmh", "depart_lane", "direction", "from", "to", "edges"}
 #: SUMO's step length where a .sumocfg sets none [s].
 SUMO_DEFAULT_STEP_S = 1.0
-EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction"}
+EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction",
+                 "source_heights"}
+#: The keys of a vClass's table in ``[emission.source_heights]``.
+SOURCE_HEIGHT_KEYS = {"rolling_m", "engine_m"}
 RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", "y_m", "z_m"}
 RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
 PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m"}
@@ -476,7 +486,28 @@ def emission_spec(table: dict, source: str) -> EmissionSpec:
                              check=lambda v: -30 <= v <= 50, expect="an air temperature in "
                              "[-30, 50] °C"),
         gradient_correction=em.get("gradient_correction", bool, default=True),
+        source_heights=_source_heights(em.get("source_heights", dict, default={}), source),
     )
+
+
+def _source_heights(table: dict, source: str) -> tuple[tuple[str, float, float], ...]:
+    """``[emission.source_heights]``: per SUMO vClass, ``rolling_m`` and ``engine_m`` [m] above
+    the road (either left out keeps the vClass's default, :mod:`hvsumo.emission.heights`)."""
+    out = []
+    audible = SUMO_VCLASSES - SILENT_VCLASSES
+    for vclass, value in table.items():
+        where = f"emission.source_heights.{vclass}"
+        if vclass not in audible:
+            raise InputError(f"{where}: not a SUMO vClass hvsumo hears"
+                             f"{near_match(vclass, audible)}; expected a vClass such as "
+                             "'passenger', 'truck' or 'trailer'", source)
+        t = TomlTable(value, where, source, SOURCE_HEIGHT_KEYS)
+        rolling, engine = source_heights(vclass)
+        check = {"check": lambda v: 0 <= v <= MAX_SOURCE_HEIGHT_M,
+                 "expect": f"a height in [0, {MAX_SOURCE_HEIGHT_M:g}] m above the road"}
+        out.append((vclass, t.get("rolling_m", float, default=rolling, **check),
+                    t.get("engine_m", float, default=engine, **check)))
+    return tuple(out)
 
 
 def _flow(data: dict, index: int, source: str, start: float, duration: float,

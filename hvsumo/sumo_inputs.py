@@ -25,8 +25,12 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hvsumo.errors import InputError, near_match
+
+if TYPE_CHECKING:
+    from hvsumo.emission.registry import EmissionSpec
 
 #: Heavy vClasses → their default number of axles (without an ``axles`` param): a delivery
 #: van, a city bus and a rigid truck's chassis have two axles (CNOSSOS-EU category 2, medium
@@ -241,6 +245,9 @@ class VehicleTypes:
         Every vType of the run: hvsumo's trucks and cars, then the user's.
     warnings : tuple
         One line per selection that matches no vType.
+    vclasses : dict
+        vType id → SUMO vClass of every vType that is not driven (hvsumo's cars: their
+        ``vClass``, default ``passenger``).
     """
 
     driven: dict
@@ -250,6 +257,17 @@ class VehicleTypes:
     silent: frozenset[str]
     all_types: tuple[str, ...]
     warnings: tuple[str, ...] = field(default=())
+    vclasses: dict[str, str] = field(default_factory=dict)
+
+    def source_heights(self, emission: EmissionSpec) -> dict[str, tuple[float, float]]:
+        """vType id → (rolling_m, engine_m), the heights above the road [m] of its rolling and
+        engine noise sources, for every vType of the run (:attr:`all_types`): a driven vType's
+        from its TruckSpec (``rolling_source_height_m``, ``engine_source_height_m``), any other
+        by its vClass (*emission*'s ``[emission.source_heights]`` over the defaults of
+        :mod:`hvsumo.emission.heights`)."""
+        return {t: (self.driven[t].rolling_source_height_m, self.driven[t].engine_source_height_m)
+                if t in self.driven else emission.heights(self.vclasses.get(t, "passenger"))
+                for t in self.all_types}
 
 
 def resolve_vehicle_types(trucks: Mapping, selections: Mapping[str, TruckSelection],
@@ -302,7 +320,9 @@ def resolve_vehicle_types(trucks: Mapping, selections: Mapping[str, TruckSelecti
             heavy[vtype_id] = float(vtype.axles or HEAVY_VCLASSES[vtype.vclass])
     silent = frozenset(k for k, v in user.items() if v.vclass in SILENT_VCLASSES
                        and k not in driven)
+    vclasses = {**{k: str(v.get("vClass", "passenger")) for k, v in cars.items()},
+                **{k: v.vclass for k, v in user.items() if k not in driven}}
     return VehicleTypes(
         driven=driven, tables=tables, adopted=frozenset(chosen), heavy_axles=heavy,
         silent=silent, all_types=(*own, *cars, *user),
-        warnings=tuple(warnings))
+        warnings=tuple(warnings), vclasses=vclasses)

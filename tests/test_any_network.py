@@ -316,15 +316,19 @@ def test_only_lanes_within_the_cut_off_are_tabulated(net):
 
     layout = NetworkLayout.from_net(net)
     at = (Receiver(name="a", xyz_m=(100.0, 40.0, 20.0)),)
-    heard = ReceiverPass(at, PropagationSpec(cutoff_m=100.0), layout, 0.5, ("car",))
+    heard = ReceiverPass(at, PropagationSpec(cutoff_m=100.0), layout, 0.5, ("car",),
+                         source_heights={"car": (0.01, 0.30)})
     first, count = heard._bins
     tabulated = {layout.network.lane_ids[k] for k in np.flatnonzero(first >= 0)}
     assert tabulated == {"ab_0", "ab_1"}  # the ramp starts 500 m away
     table = heard._tables[0]
-    assert table.shape == (count[first >= 0].sum(), 1, 8)
-    # the bins of ab beyond 100 m of the receiver are silent
+    bins = count[first >= 0].sum()
+    assert table.shape == (2 * bins, 1, 8)  # the rolling and the engine height, bin by bin
+    # the bins of ab beyond 100 m of the receiver are silent, at either height
     far = np.flatnonzero(first >= 0)[0]
-    assert table[first[far] + 300].max() == 0.0 and table[first[far] + 100].max() > 0.0
+    for h in (0, bins):
+        assert table[h + first[far] + 300].max() == 0.0
+        assert table[h + first[far] + 100].max() > 0.0
 
 
 GRID = """[scenario]

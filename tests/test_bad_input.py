@@ -105,6 +105,16 @@ SCENARIO_CASES = {
                           "emission.modle: unknown key (did you mean 'model'?)"),
     "cnossos coefficient set": (GOOD + '[emission]\ncoefficients = "2020"\n',
                                 "emission.coefficients: expected '2015' or '2021'"),
+    # issue 21: the heights of the rolling and engine sources by vClass
+    "source height of an unknown vclass": (
+        GOOD + '[emission.source_heights]\ntruk = {engine_m = 3}\n',
+        "emission.source_heights.truk: not a SUMO vClass hvsumo hears (did you mean 'truck'?)"),
+    "source height negative": (GOOD + '[emission.source_heights]\nbus = {engine_m = -1}\n',
+                               "emission.source_heights.bus.engine_m: expected a height in "
+                               "[0, 6] m above the road, got -1"),
+    "source height key typo": (GOOD + '[emission.source_heights]\nbus = {engin_m = 1}\n',
+                               "emission.source_heights.bus.engin_m: unknown key "
+                               "(did you mean 'engine_m'?)"),
     # issue 13: the descent's values
     "negative engine brake": (_edit('preset = "b-double-9"',
                                     'preset = "b-double-9"\nengine_brake_kw = -5'),

@@ -198,7 +198,8 @@ def test_receiver_sink_events_are_metrics_passby_events():
     # of the maximum) is passby_events() of the step levels it brought to the house alone
     layout = two_way_layout()
     receivers = ReceiverPass((Receiver("house", chainage_m=50.0, offset_m=20.0),),
-                             PropagationSpec(), layout, STEP_S, TYPES, TRUCKS)
+                             PropagationSpec(), layout, STEP_S, TYPES, TRUCKS,
+                             source_heights={"truck": (0.01, 3.66), "car": (0.01, 0.30)})
     rows = [(float(t), "n", "truck", "e0_0", 5.0 * t, 5.0, 0.0) for t in range(1, 20)]
     steps, crossing = _levels(layout, rows, octaves=True)
     sink = ReceiverSink(receivers)
@@ -227,3 +228,36 @@ def test_vehicle_stats_count_the_metres_driven_and_at_full_throttle():
     frame = stats.frame()
     np.testing.assert_allclose(frame.route_m, [0.5 * (12 + 14), 0.5 * 20])
     np.testing.assert_allclose(frame.full_throttle_m, [0.5 * 14, 0.5 * 20])
+
+
+def test_receivers_hear_each_part_from_its_own_height():
+    # one B-double at chainage 50 m, a house 20 m to its left (at chainage 50 m, 1.5 m up) over
+    # porous ground (G = 1): its rolling power from 0.01 m, its engine power from 3.66 m (the
+    # preset's TruckSpec heights), each through ISO 9613-2 (point_source_attenuation, Eqs. 7-9)
+    # and A-weighted; a car's parts from 0.01 m and 0.30 m
+    from hvsumo.octaves import octave_a_weighting
+    from hvsumo.propagation import point_source_attenuation
+
+    layout = two_way_layout()
+    heights = {"truck": (0.01, 3.66), "car": (0.01, 0.30)}
+    receivers = ReceiverPass((Receiver("house", chainage_m=50.0, offset_m=20.0),),
+                             PropagationSpec(ground=1.0), layout, STEP_S, TYPES, TRUCKS,
+                             source_heights=heights)
+    steps, crossing = _levels(layout, [(1.0, "n", "truck", "e0_0", 50.0, 15.0, 0.0),
+                                       (2.0, "c", "car@c", "e0_0", 50.0, 25.0, 0.0)],
+                              octaves=True)
+    ReceiverSink(receivers).add(crossing(steps))
+    _, levels = receivers._series()
+
+    def part(power, h):
+        a = point_source_attenuation(math.hypot(20.0, 1.5 - h), 20.0, h, 1.5, 1.0)
+        return float(np.sum(power * to_energy(octave_a_weighting() - a)))
+
+    for row, kind in ((0, "truck"), (1, "car")):
+        rolling_m, engine_m = heights[kind]
+        expected = (part(steps.emission.rolling_w[row], rolling_m)
+                    + part(steps.emission.engine_w[row], engine_m))
+        assert levels[0, row] == pytest.approx(to_level(expected), abs=1e-4)  # float32 tables
+    # the stack is heard over the ground's dip: the engine at 0.01 m would be quieter here
+    low = part(steps.emission.engine_w[0], 0.01)
+    assert to_level(part(steps.emission.engine_w[0], 3.66)) > to_level(low) + 1.0

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from hvsumo.decibel import energetic_sum, to_energy, to_level
+from hvsumo.emission.heights import source_heights
 from hvsumo.octaves import OCTAVE_BANDS_HZ, octave_a_weighting
 
 #: The emission model of a run or study that names none: the paper's.
@@ -140,17 +141,27 @@ class EmissionSpec:
         CNOSSOS-EU: air temperature of the rolling-noise correction [°C] (Eq. 2.2.10).
     gradient_correction : bool
         CNOSSOS-EU: the road-gradient correction on propulsion (Eqs. 2.2.13–2.2.16).
+    source_heights : tuple of (str, float, float)
+        (vClass, rolling_m, engine_m): the heights above the road of the rolling and engine
+        sources [m] of SUMO's vehicles of that vClass, over the defaults of
+        :mod:`hvsumo.emission.heights` (``[emission.source_heights]``; every model).
     """
 
     model: str | EmissionModel = DEFAULT_EMISSION_MODEL
     coefficients: str = "2021"
     temperature_c: float = 20.0
     gradient_correction: bool = True
+    source_heights: tuple[tuple[str, float, float], ...] = ()
 
     @property
     def emission_model(self) -> EmissionModel:
         """The model itself (:func:`emission_model`)."""
         return emission_model(self.model)
+
+    def heights(self, vclass: str) -> tuple[float, float]:
+        """(rolling_m, engine_m) [m] of a vehicle of *vclass* (:func:`~hvsumo.emission.heights
+        .source_heights` with this spec's overrides)."""
+        return source_heights(vclass, {v: (r, e) for v, r, e in self.source_heights})
 
 
 _MODELS: dict[str, EmissionModel] = {}

@@ -1,17 +1,22 @@
 """Levels at receivers (houses) from every vehicle-step: ISO 9613-2 by a precomputed lookup.
 
-Each vehicle is an omnidirectional point source :data:`SOURCE_HEIGHT_M` above the road at its
-front's chainage, on its carriageway's centre line. For each receiver, direction and source
-position along the road (every :data:`TABLE_STEP_M`), the attenuation of each octave band
-63 Hz – 8 kHz is computed once (:func:`hvsumo.propagation.attenuation_matrix`: divergence, air
-absorption, the general-method ground term; flat ground at local heights, no barriers, D_c = 0)
-and stored as the linear factor 10^((A_f,k − A_k)/10) with the A-weighting A_f. A run's
-propagation then costs one gather and one energy sum per vehicle-step and receiver:
+Each vehicle is two omnidirectional point sources on its carriageway's centre line at its
+front's chainage: its rolling noise at one height above the road, its engine (propulsion) noise
+at another (per vehicle type: the run's
+:attr:`~hvsumo.run.runner.RunContext.source_heights`; e.g. a B-double's tyres at 0.01 m and
+its exhaust stack at 3.66 m, a car's engine at 0.30 m). For each receiver, distinct source
+height, direction and source position along the road (every :data:`TABLE_STEP_M`), the
+attenuation of each octave band 63 Hz – 8 kHz is computed once
+(:func:`hvsumo.propagation.attenuation_matrix`: divergence, air absorption, the general-method
+ground term; flat ground at local heights, no barriers, D_c = 0) and stored as the linear factor
+10^((A_f,k − A_k)/10) with the A-weighting A_f. A run's propagation then costs one gather per
+part (its height and position indexed together) and one energy sum per vehicle-step and
+receiver:
 
-    E_rec(step) = Σ_vehicles Σ_k W_k · 10^((A_f,k − A_k(rec, position))/10)
+    E_rec(step) = Σ_vehicles Σ_parts Σ_k W_part,k · 10^((A_f,k − A_k(rec, h_part, position))/10)
 
-with the vehicle's octave-band sound power W_k [pW] (rolling and engine parts apart:
-:func:`hvsumo.emission.octave_sound_power`), and the step's level at the receiver is
+with the vehicle's octave-band sound power W_k [pW] of each part
+(:func:`hvsumo.emission.octave_sound_power`), and the step's level at the receiver is
 L_Aeq,step = 10·lg E_rec(step) (+ 2.5 dB 1 m in front of a façade). No ambient noise is
 modelled: a step without vehicles is floored at 0 dB(A).
 
@@ -29,6 +34,8 @@ The step series of every part are streamed to ``receiver_levels.parquet`` as the
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
 
 import numpy as np
 import pandas as pd
@@ -52,10 +59,6 @@ from hvsumo.run.vehicle_steps import VehicleSteps
 from hvsumo.scenario import PropagationSpec, Receiver
 from hvsumo.sumo.layout import NetworkLayout
 
-#: Height of a vehicle's point source above the road [m] (hvsumo's choice: one source per
-#: vehicle between the tyre/road contact and the exhaust; TNM's reference emission levels, from
-#: which the 111.6 dB(A) engine level comes, are for a microphone 1.5 m high at 15.24 m).
-SOURCE_HEIGHT_M = 0.5
 #: Spacing of the source positions of the lookup tables along the road [m].
 TABLE_STEP_M = 1.0
 #: Floor of a step's level at a receiver [dB(A)]: no ambient noise is modelled.
@@ -223,32 +226,36 @@ class ReceiverPass:
         Time of day at simulation time 0 [s after midnight] (the NSW periods).
     source : str, optional
         The scenario file (for the errors of misplaced receivers).
+    source_heights : mapping
+        Vehicle type → (rolling_m, engine_m): the heights of its two sources above the road
+        [m], for every type of *vehicle_types* (a run's
+        :attr:`~hvsumo.run.runner.RunContext.source_heights`).
     """
 
     def __init__(self, receivers: tuple[Receiver, ...], propagation: PropagationSpec,
                  layout: NetworkLayout, step_s: float, vehicle_types: tuple[str, ...],
-                 heavy_types=(), start_clock_s: float = 0.0, source: str | None = None):
+                 heavy_types=(), start_clock_s: float = 0.0, source: str | None = None, *,
+                 source_heights: Mapping[str, tuple[float, float]]):
         self.receivers, self.step_s, self.start_clock_s = receivers, step_s, start_clock_s
         self.sites = place_receivers(receivers, layout, source, propagation.cutoff_m)
         self.types = tuple(vehicle_types)
         self._heavy_type = np.array([t in set(heavy_types) for t in self.types], bool)
         self._facade = np.where(self.sites.facade.to_numpy(bool), FACADE_CORRECTION_DB, 0.0)
         self.positions = np.arange(0.0, layout.length_m + TABLE_STEP_M / 2, TABLE_STEP_M)
+        heights = np.array([source_heights[t] for t in self.types], float).reshape(-1, 2)
+        #: the distinct source heights [m] the tables hold, and each type's (rolling, engine)
+        self.source_heights_m, index = np.unique(heights, return_inverse=True)
+        self._height_index = index.reshape(heights.shape).astype(np.intp)
         xyz = self.sites[["x_m", "y_m", "z_m"]].to_numpy()
         weighting = octave_a_weighting()
         self._roads = np.array(layout.roads, dtype=object)
         self._tables = []  # per road index (one over the lanes near the receivers elsewhere)
+        self._stride = []  # per table: its rows per source height
         self._bins = None
         if layout.network is not None:
             self._network_table(layout, propagation, xyz, weighting)
         for name in layout.roads if layout.network is None else ():
-            attenuation = attenuation_matrix(
-                layout.centre_at(name, self.positions), xyz, SOURCE_HEIGHT_M,
-                self.sites.height_m.to_numpy(), propagation.ground, propagation.temperature_c,
-                propagation.humidity_pct)
-            # laid out (position, receiver, band): a gather copies whole rows
-            self._tables.append(np.ascontiguousarray(
-                to_energy(weighting - attenuation).astype(np.float32).transpose(1, 0, 2)))
+            self._add_table(layout.centre_at(name, self.positions), xyz, propagation, weighting)
         n_rec = len(receivers)
         self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
                               **{f"{t}_LAeq_dBA": "float64" for t in self.types}}
@@ -283,12 +290,24 @@ class ReceiverPass:
         first = np.full(len(bins.count), -1, np.int64)
         first[lanes] = np.concatenate([[0], np.cumsum(bins.count[lanes])[:-1]])
         self._bins = (first, bins.count)
-        attenuation = attenuation_matrix(
-            bins.points[keep], xyz, SOURCE_HEIGHT_M, self.sites.height_m.to_numpy(),
-            propagation.ground, propagation.temperature_c, propagation.humidity_pct)
-        energy = to_energy(weighting - attenuation).astype(np.float32)  # (rec, bin, band)
-        energy[~near] = 0.0
-        self._tables.append(np.ascontiguousarray(energy.transpose(1, 0, 2)))
+        self._add_table(bins.points[keep], xyz, propagation, weighting, near)
+
+    def _add_table(self, road_xyz: np.ndarray, xyz: np.ndarray, propagation: PropagationSpec,
+                   weighting: np.ndarray, heard: np.ndarray | None = None) -> None:
+        """One lookup table: the A-weighted energy factor of every source height (height-major),
+        road point and receiver, laid out (height × point, receiver, band) so that a gather
+        copies whole rows; *heard* (receiver, point) False where a receiver does not hear."""
+        parts = []
+        for h in self.source_heights_m:
+            attenuation = attenuation_matrix(
+                road_xyz, xyz, h, self.sites.height_m.to_numpy(), propagation.ground,
+                propagation.temperature_c, propagation.humidity_pct)
+            energy = to_energy(weighting - attenuation).astype(np.float32)  # (rec, point, band)
+            if heard is not None:
+                energy[~heard] = 0.0
+            parts.append(energy.transpose(1, 0, 2))
+        self._tables.append(np.ascontiguousarray(np.concatenate(parts)))
+        self._stride.append(len(road_xyz))
 
     def _rows(self, steps: VehicleSteps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The rows heard (indices), each one's position in its table and its table index."""
@@ -336,13 +355,15 @@ class ReceiverPass:
             (rolling_w[rows], engine_w[rows])  # (all rows, unless some are off the road)
         power = np.stack(parts, axis=-1, dtype=np.float32)
         received = np.zeros((len(rows), n_rec, 2), np.float32)  # (row, receiver, part)
+        kinds = np.asarray(vehicle_type)[rows]
         for k, table in enumerate(self._tables):
             mine = np.flatnonzero(table_of == k)
             for block in range(0, len(mine), _ROW_BLOCK):
                 at = mine[block:block + _ROW_BLOCK]
-                received[at] = np.matmul(table[position[at]], power[at])
+                for part in (0, 1):  # one gather per part: its source height and position
+                    row = self._height_index[kinds[at], part] * self._stride[k] + position[at]
+                    received[at, :, part] = np.matmul(table[row], power[at, :, part, None])[..., 0]
         total = received[:, :, 0] + received[:, :, 1]
-        kinds = np.asarray(vehicle_type)[rows]
         step = np.searchsorted(steps, time_s[rows])
         # per (step, type) group, in one pass over the rows sorted by it
         key = step * n_types + kinds

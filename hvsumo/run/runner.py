@@ -153,6 +153,17 @@ class RunContext:
         """The heavy vTypes: driven ones and the user's heavy vClasses."""
         return tuple(self.types.heavy_axles)
 
+    @property
+    def source_heights(self) -> dict[str, tuple[float, float]]:
+        """The one mapping of the run's noise-source heights: vType id → (rolling_m,
+        engine_m), the heights above the road surface [m] at which the propagation puts the
+        rolling and the engine part of a vehicle of that type (every type of
+        :attr:`vehicle_types`). Driven trucks from their TruckSpec (``rolling_source_height_m``,
+        ``engine_source_height_m``), SUMO's vehicles by vClass from ``[emission.source_heights]``
+        over :mod:`hvsumo.emission.heights`' defaults
+        (:meth:`~hvsumo.sumo_inputs.VehicleTypes.source_heights`)."""
+        return self.types.source_heights(self.scenario.emission)
+
 
 def vehicle_types(scenario: Scenario) -> VehicleTypes:
     """How a run of *scenario* treats every vType: its truck tables resolved against the vTypes
@@ -248,7 +259,8 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
 
         receivers = ReceiverPass(placed, scenario.propagation, ctx.layout,
                                  scenario.step_s, ctx.vehicle_types, ctx.heavy_types,
-                                 scenario.start_clock_s, str(scenario.path))
+                                 scenario.start_clock_s, str(scenario.path),
+                                 source_heights=ctx.source_heights)
     job = StepJob(
         command=sumo_command(scenario, net, routes, sumo_dir / "sumo.log", gui)
         + fcd_options(fcd_path),
