@@ -387,6 +387,9 @@ def receiver_level(sound_power_octaves_db: ArrayLike, attenuation_db: ArrayLike)
 
 #: The ground methods of :func:`path_attenuation`.
 GROUND_METHODS = ("general", "alternative")
+#: Paths whose rays :func:`path_attenuation` constructs at once (bounds the temporary memory:
+#: block × (obstacle edges + terrain samples) points).
+_PATH_BLOCK = 512
 
 
 def alternative_ground_attenuation(distance_m: ArrayLike, mean_height_m: ArrayLike
@@ -516,9 +519,11 @@ def path_attenuation(source_xyz: ArrayLike, receiver_xyz: ArrayLike, *, ground=0
 
     Reflections (§7.5) are not modelled; a lateral path is supported only by obstacle edges
     where its plane runs above the terrain, but its straight legs between them are not checked
-    against the terrain. The ray construction is a Python loop over
-    paths (the geometry of each path); the acoustics after it is vectorised over paths and
-    bands.
+    against the terrain. The path over the top is constructed for blocks of paths at once
+    (:func:`hvsumo.screening.top_paths`, the paths sorted by length so that their terrain
+    profiles are of similar size); the lateral paths and the ground areas' G one path at a
+    time, the lateral ones only where an obstacle blocks; the acoustics is vectorised over
+    paths and bands.
 
     Parameters
     ----------
@@ -567,7 +572,8 @@ def path_attenuation(source_xyz: ArrayLike, receiver_xyz: ArrayLike, *, ground=0
         combined_barrier_attenuation,
         diffraction_attenuation,
         lateral_paths,
-        top_path,
+        lateral_paths_many,
+        top_paths,
         vertical_sections,
     )
 
@@ -614,33 +620,42 @@ def path_attenuation(source_xyz: ArrayLike, receiver_xyz: ArrayLike, *, ground=0
     has_top = np.zeros(n, bool)
     lat = np.zeros((n, 2, 4))
     has_lat = np.zeros((n, 2), bool)
-    need_profile = terrain is not None
+    for i in range(n if areas else 0):  # the ground areas each path crosses
+        gs[i], gm[i], gr[i] = region_ground_factors(src[i], rec[i], hs[i], hr[i], areas, gs[i])
     ground_height = terrain.height if terrain is not None else None
-    geometry = edges.count > 0 or need_profile or bool(areas)
-    for i in range(n if geometry else 0):  # the geometry of each path
-        s, r = src[i], rec[i]
-        if areas:
-            gs[i], gm[i], gr[i] = region_ground_factors(s, r, hs[i], hr[i], areas, gs[i])
-        points, owner = vertical_sections(s, r, edges)
-        if need_profile:
-            ps, pz = terrain.profile(s[:2], r[:2])
-            ray = s[2] + (r[2] - s[2]) * ps / max(dp[i], 1e-12)
-            mean_height[i] = np.trapezoid(ray - pz, ps) / max(d[i], 1e-12)
-            points = np.vstack([points, np.stack([ps, pz], axis=-1)])
-            owner = np.concatenate([owner, np.full(len(ps), edges.count)])
-        if not len(points) or dp[i] <= 0:
+    terrain_id = edges.count  # the owner of the terrain's points
+    by_length = np.argsort(dp, kind="stable")  # blocks of paths of similar length
+    for block in range(0, n if edges.count or terrain is not None else 0, _PATH_BLOCK):
+        at = by_length[block:block + _PATH_BLOCK]
+        ss, sz, hit = vertical_sections(src[at], rec[at], edges)
+        owner = np.where(hit, edges.owner[None, :], -1)
+        if terrain is not None:
+            ps, pz = terrain.profiles(src[at, :2], rec[at, :2])
+            ray = src[at, 2:3] + (rec[at, 2] - src[at, 2])[:, None] * ps / np.maximum(
+                dp[at], 1e-12)[:, None]
+            mean_height[at] = np.trapezoid(ray - pz, ps, axis=1) / np.maximum(d[at], 1e-12)
+            ss, sz = np.concatenate([ss, ps], axis=1), np.concatenate([sz, pz], axis=1)
+            owner = np.concatenate([owner, np.full(ps.shape, terrain_id)], axis=1)
+        paths = top_paths(dp[at], src[at, 2], rec[at, 2], ss, sz, owner, terrain_id + 1)
+        has_top[at] = paths.exists
+        top[at] = np.stack([paths.z, paths.d_ss, paths.d_sr, paths.e], axis=-1)
+        # the paths around the ends, where obstacles block and no terrain screens (TR 17534-3)
+        blocking = paths.used[:, :edges.count] & ~paths.used[:, terrain_id:]
+        blocked = np.flatnonzero(paths.exists & blocking.any(axis=1))
+        if not len(blocked):
             continue
-        path, used = top_path(s, r, points, owner)
-        if path is None:
-            continue
-        has_top[i] = True
-        top[i] = (path.z, path.d_ss, path.d_sr, path.e)
-        if need_profile and edges.count in used:
-            continue  # the terrain screens: no path around the ends (ISO/TR 17534-3)
-        for k, p in enumerate(lateral_paths(s, r, edges, used, ground_height)):
-            if p is not None:
-                has_lat[i, k] = True
-                lat[i, k] = (p.z, p.d_ss, p.d_sr, p.e)
+        i = at[blocked]
+        left, right, joined = lateral_paths_many(src[i], rec[i], edges, blocking[blocked],
+                                                ground_height)
+        for side, p in enumerate((left, right)):
+            has_lat[i, side] = p.exists
+            lat[i, side] = np.stack([p.z, p.d_ss, p.d_sr, p.e], axis=-1)
+        for k in np.flatnonzero(joined):  # another obstacle may join the band: path by path
+            used = np.flatnonzero(blocking[blocked[k]])
+            for side, p in enumerate(lateral_paths(src[i[k]], rec[i[k]], edges, used,
+                                                   ground_height)):
+                has_lat[i[k], side] = p is not None
+                lat[i[k], side] = (p.z, p.d_ss, p.d_sr, p.e) if p is not None else 0.0
 
     alpha = atmospheric_absorption(EXACT_OCTAVE_BANDS_HZ, temperature_c, humidity_pct)
     a = divergence(d)[:, None] + alpha * d[:, None]

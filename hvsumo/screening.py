@@ -39,9 +39,10 @@ clause 5, each kept here):
   over the top: the 1996 edition; the negative path differences of ISO 9613-2:2024 are not
   modelled).
 
-The ray construction is geometry, one path at a time (a Python loop in
-:func:`hvsumo.propagation.path_attenuation`); :func:`diffraction_attenuation` and
-:func:`combined_barrier_attenuation` are vectorised over paths and bands.
+The path over the top (:func:`vertical_sections`, :func:`top_paths`) is vectorised over paths;
+the lateral paths are built one path at a time (:func:`lateral_paths`), only for the paths an
+obstacle blocks; :func:`diffraction_attenuation` and :func:`combined_barrier_attenuation` are
+vectorised over paths and bands.
 """
 
 from __future__ import annotations
@@ -241,64 +242,134 @@ def _path_from_hull(hull: np.ndarray) -> Path | None:
 
 
 def vertical_sections(source: np.ndarray, receiver: np.ndarray, edges: Edges
-                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Where the plan path crosses the obstacles' edges: points (s [m] along the plan path,
-    z of the top there [m]), shape (k, 2), and the obstacle of each, (k,)."""
-    a, b = source[:2], receiver[:2]
-    d = b - a
-    e = edges.p1 - edges.p0
-    den = d[0] * e[:, 1] - d[1] * e[:, 0]
-    ap = edges.p0 - a
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (ap[:, 0] * e[:, 1] - ap[:, 1] * e[:, 0]) / den
-        u = (ap[:, 0] * d[1] - ap[:, 1] * d[0]) / den
-    hit = (np.abs(den) > 1e-12) & (t > 0) & (t < 1) & (u >= 0) & (u <= 1)
-    length = float(np.hypot(*d))
-    z = edges.t0[hit] + u[hit] * (edges.t1[hit] - edges.t0[hit])
-    return np.stack([t[hit] * length, z], axis=-1), edges.owner[hit]
-
-
-def top_path(source: np.ndarray, receiver: np.ndarray, points: np.ndarray, owner: np.ndarray
-             ) -> tuple[Path | None, np.ndarray]:
-    """The path over the top: the rubber band over all cross-sections in the vertical plane.
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the plan paths cross the obstacles' edges, for n paths at once.
 
     Parameters
     ----------
     source, receiver : numpy.ndarray
-        (x, y, z) absolute [m].
-    points : numpy.ndarray
-        The screening objects' points (s [m] along the plan path, z [m]) in the vertical
-        plane, shape (k, 2): the obstacles' sections (:func:`vertical_sections`) and the
-        terrain profile.
-    owner : numpy.ndarray
-        The object each point belongs to, shape (k,).
+        (n, 3) absolute [m] (z unused).
+    edges : Edges
 
     Returns
     -------
-    (Path or None, numpy.ndarray)
-        The path (None where the line of sight is free) and the objects that hold its
-        diffraction edges.
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        s [m] along each plan path where it crosses each edge, the z of the edge's top there
+        [m], each shape (n, m) for the m edges, and whether it crosses (n, m).
     """
-    dp = float(np.hypot(*(receiver[:2] - source[:2])))
-    keep = (points[:, 0] > _TOL) & (points[:, 0] < dp - _TOL)
-    pts, own = points[keep], owner[keep]
-    if not len(pts):
-        return None, np.empty(0, np.intp)
-    # only points above the straight line can lift the band
-    line = source[2] + (receiver[2] - source[2]) * pts[:, 0] / dp
-    above = pts[:, 1] > line + _TOL
-    if not above.any():
-        return None, np.empty(0, np.intp)
-    pts, own = pts[above], own[above]
-    order = np.argsort(pts[:, 0], kind="stable")
-    pts, own = pts[order], own[order]
-    hull = upper_hull(np.vstack([[0.0, source[2]], pts]), np.array([dp, receiver[2]]))
-    path = _path_from_hull(hull)
-    if path is None:
-        return None, np.empty(0, np.intp)
-    inner = hull[1:-1]
-    match = (pts[None, :, :] == inner[:, None, :]).all(axis=-1)
-    return path, np.unique(own[match.argmax(axis=1)])
+    a, b = source[:, None, :2], receiver[:, None, :2]
+    d = b - a
+    e = (edges.p1 - edges.p0)[None]
+    den = d[..., 0] * e[..., 1] - d[..., 1] * e[..., 0]
+    ap = edges.p0[None] - a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (ap[..., 0] * e[..., 1] - ap[..., 1] * e[..., 0]) / den
+        u = (ap[..., 0] * d[..., 1] - ap[..., 1] * d[..., 0]) / den
+        z = edges.t0[None] + u * (edges.t1 - edges.t0)[None]
+    hit = (np.abs(den) > 1e-12) & (t > 0) & (t < 1) & (u >= 0) & (u <= 1)
+    length = np.hypot(d[..., 0], d[..., 1])
+    return np.where(hit, t * length, 0.0), np.where(hit, z, 0.0), hit
+
+
+@dataclass(frozen=True)
+class Paths:
+    """Diffracted paths of n source–receiver pairs: z, d_ss, d_sr, e [m] (n,) each (as
+    :class:`Path`), whether each exists (n,), and the objects that hold each one's diffraction
+    edges, (n, objects) bool."""
+
+    z: np.ndarray
+    d_ss: np.ndarray
+    d_sr: np.ndarray
+    e: np.ndarray
+    exists: np.ndarray
+    used: np.ndarray
+
+
+def top_paths(plan_m: np.ndarray, z_source: np.ndarray, z_receiver: np.ndarray,
+              s: np.ndarray, z: np.ndarray, owner: np.ndarray, objects: int) -> Paths:
+    """The paths over the top of n source–receiver pairs at once: in each one's vertical plane
+    the rubber band from source to receiver over its points (an upper convex hull).
+
+    Parameters
+    ----------
+    plan_m : numpy.ndarray
+        Plan distance d_p from source to receiver [m], (n,).
+    z_source, z_receiver : numpy.ndarray
+        Absolute heights of source and receiver [m], (n,).
+    s, z : numpy.ndarray
+        Each pair's screening points in its vertical plane: s [m] along the plan path and z
+        [m], (n, k): the obstacles' sections (:func:`vertical_sections`) and the terrain
+        profile.
+    owner : numpy.ndarray
+        The object each point belongs to, (n, k) int; −1 for no point (padding).
+    objects : int
+        The number of objects (the width of :attr:`Paths.used`).
+
+    Returns
+    -------
+    Paths
+        Where the line of sight is free, ``exists`` is False and the lengths are 0.
+
+    Notes
+    -----
+    Gift wrapping, vectorised over the pairs: from the source, the next vertex is the point
+    ahead that the steepest line reaches (the farthest of equally steep ones); the receiver
+    ends the band. Only points above the straight line can lift it, so only those take part
+    (a point on it is not a vertex), and a pair whose line of sight is free is done at once.
+    """
+    n = len(plan_m)
+    out = {k: np.zeros(n) for k in ("z", "d_ss", "d_sr", "e")}
+    exists = np.zeros(n, bool)
+    used = np.zeros((n, objects), bool)
+    dp = np.asarray(plan_m, float)
+    inside = (owner >= 0) & (s > _TOL) & (s < dp[:, None] - _TOL)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        line = z_source[:, None] + (z_receiver - z_source)[:, None] * s / dp[:, None]
+    above = inside & (z > line + _TOL)
+    rows = np.flatnonzero(above.any(axis=1))
+    if not len(rows):
+        return Paths(**out, exists=exists, used=used)
+    cols = np.flatnonzero(above[rows].any(axis=0))
+    ps, pz, po = s[rows][:, cols], z[rows][:, cols], owner[rows][:, cols]
+    ok = above[rows][:, cols]
+    end_s, end_z, start_z = dp[rows], z_receiver[rows], z_source[rows]
+    cs, cz = np.zeros(len(rows)), start_z.copy()          # the band's current vertex
+    total, first, last = np.zeros(len(rows)), np.full(len(rows), np.nan), np.zeros(len(rows))
+    vertices = np.zeros(len(rows), np.int64)
+    active = np.arange(len(rows))
+    while len(active):
+        a = active
+        ahead = ok[a] & (ps[a] > cs[a, None] + _TOL)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = np.where(ahead, (pz[a] - cz[a, None]) / (ps[a] - cs[a, None]), -np.inf)
+            to_end = (end_z[a] - cz[a]) / (end_s[a] - cs[a])
+        best = slope.max(axis=1, initial=-np.inf)
+        scale = np.maximum(1.0, np.abs(to_end))
+        turn = best > to_end + _TOL * scale  # a point lifts the band above the receiver line
+        # of the steepest points, the farthest
+        steep = ahead & (slope >= best[:, None] - _TOL * scale[:, None])
+        k = np.argmax(np.where(steep, ps[a], -np.inf), axis=1)
+        vs = np.where(turn, ps[a, k], end_s[a])
+        vz = np.where(turn, pz[a, k], end_z[a])
+        seg = np.hypot(vs - cs[a], vz - cz[a])
+        total[a] += seg
+        first[a] = np.where(np.isnan(first[a]), seg, first[a])
+        last[a] = seg
+        vertices[a] += turn
+        hit = a[turn]
+        used[rows[hit], po[hit, k[turn]]] = True
+        cs[a], cz[a] = vs, vz
+        active = hit
+    band = vertices > 0
+    r = rows[band]
+    d = np.hypot(end_s[band], end_z[band] - start_z[band])
+    exists[r] = True
+    out["z"][r] = total[band] - d
+    out["d_ss"][r] = first[band]
+    out["d_sr"][r] = last[band]
+    out["e"][r] = np.where(vertices[band] > 1, total[band] - first[band] - last[band], 0.0)
+    used[rows[~band]] = False
+    return Paths(**out, exists=exists, used=used)
 
 
 def lateral_sections(source: np.ndarray, receiver: np.ndarray, edges: Edges, ground=None
@@ -347,6 +418,85 @@ def lateral_sections(source: np.ndarray, receiver: np.ndarray, edges: Edges, gro
         return np.stack([(w @ pd) * d / n2, w @ normal], axis=-1)
 
     return np.stack([uv(a), uv(b)], axis=1), owner
+
+
+def lateral_paths_many(source: np.ndarray, receiver: np.ndarray, edges: Edges,
+                       blocking: np.ndarray, ground=None) -> tuple[Paths, Paths, np.ndarray]:
+    """The paths around the vertical edges of n source–receiver pairs at once, left and right,
+    where no other obstacle joins the band (:func:`lateral_paths` for one pair).
+
+    Parameters
+    ----------
+    source, receiver : numpy.ndarray
+        (n, 3) absolute [m].
+    edges : Edges
+    blocking : numpy.ndarray
+        (n, obstacles) bool: the obstacles that block each pair's path over the top.
+    ground : callable, optional
+        (x, y) → ground height [m] (as :func:`lateral_sections`).
+
+    Returns
+    -------
+    (Paths, Paths, numpy.ndarray)
+        The left (v > 0) and right paths around the blocking obstacles, and (n,) bool the pairs
+        where another obstacle's segment lies within the band's reach on either side: there it
+        may join the band, and :func:`lateral_paths` gives the paths.
+    """
+    n = len(source)
+    pd = receiver[:, :2] - source[:, :2]
+    dz = receiver[:, 2] - source[:, 2]
+    n2 = np.einsum("ij,ij->i", pd, pd)
+    d = np.sqrt(n2 + dz * dz)
+    ok = (np.sqrt(n2) >= _TOL) & blocking.any(axis=1)
+    n2 = np.where(ok, n2, 1.0)
+    normal = np.stack([-pd[:, 1], pd[:, 0]], axis=-1) / np.sqrt(n2)[:, None]
+    zs = source[:, 2]
+
+    def plane(xy):  # the lateral plane's height at points (n, m, 2)
+        return zs[:, None] + np.einsum("nmk,nk->nm", xy - source[:, None, :2], pd) / n2[
+            :, None] * dz[:, None]
+
+    p0 = np.broadcast_to(edges.p0[None], (n, edges.p0.shape[0], 2))
+    p1 = np.broadcast_to(edges.p1[None], p0.shape)
+    h0 = edges.t0[None] - plane(p0)
+    h1 = edges.t1[None] - plane(p1)
+    keep = ((h0 >= 0) | (h1 >= 0)) & ok[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.where((h0 >= 0) != (h1 >= 0), h0 / (h0 - h1), 0.0)
+    x = p0 + f[..., None] * (p1 - p0)
+    a = np.where((h0 >= 0)[..., None], p0, x)
+    b = np.where((h1 >= 0)[..., None], p1, x)
+    if ground is not None and edges.p0.shape[0]:
+        keep &= ~((plane(a) < ground(a[..., 0], a[..., 1]) - _TOL)
+                  & (plane(b) < ground(b[..., 0], b[..., 1]) - _TOL))
+
+    def uv(xy):
+        w = xy - source[:, None, :2]
+        return (np.einsum("nmk,nk->nm", w, pd) * (d / n2)[:, None],
+                np.einsum("nmk,nk->nm", w, normal))
+
+    (ua, va), (ub, vb) = uv(a), uv(b)
+    member = blocking[:, edges.owner] & keep
+    others = keep & ~member
+    owner = np.where(member, edges.owner[None, :], -1)
+    u_pts = np.concatenate([ua, ub], axis=1)
+    owner_pts = np.concatenate([owner, owner], axis=1)
+    zero = np.zeros(n)
+    out, fallback = [], np.zeros(n, bool)
+    for sign in (1.0, -1.0):
+        v_pts = sign * np.concatenate([va, vb], axis=1)
+        paths = top_paths(np.where(ok, d, 0.0), zero, zero, u_pts, v_pts, owner_pts,
+                          edges.count)
+        # the band reaches v up to its highest point (always a vertex of the upper hull)
+        candidate = (owner_pts >= 0) & (u_pts > _TOL) & (u_pts < d[:, None] - _TOL) & (
+            v_pts > _TOL)
+        reach = np.max(np.where(candidate, v_pts, 0.0), axis=1)
+        sa, sb = sign * va, sign * vb
+        near = others & (np.maximum(ua, ub) > 0) & (np.minimum(ua, ub) < d[:, None]) & (
+            np.maximum(sa, sb) > 0) & (np.minimum(sa, sb) < reach[:, None])
+        fallback |= paths.exists & near.any(axis=1)
+        out.append(paths)
+    return out[0], out[1], fallback
 
 
 def _crossings(hull: np.ndarray, segs: np.ndarray) -> np.ndarray:

@@ -70,12 +70,18 @@ class Terrain:
         fy = (py - self.y[i]) / (self.y[i + 1] - self.y[i])
         return bilinear(self.z, i + fy, j + fx)  # the axes' fractional node indices
 
+    @property
+    def step_m(self) -> float:
+        """The spacing of the profiles' regular samples [m]: a quarter of the finest grid
+        spacing."""
+        return 0.25 * float(min(np.diff(self.x).min(), np.diff(self.y).min()))
+
     def profile(self, a_xy: ArrayLike, b_xy: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """The ground profile under the plan segment from *a_xy* to *b_xy*.
 
         Sampled where the segment crosses a grid line (where the bilinear surface has its
-        kinks) and between those at a quarter of the finest grid spacing (inside a cell the
-        surface along a line is a parabola), always including both ends.
+        kinks) and between those every :attr:`step_m` at most (inside a cell the surface along a
+        line is a parabola), always including both ends (:meth:`profiles` of one segment).
 
         Parameters
         ----------
@@ -88,21 +94,44 @@ class Terrain:
             Plan distance from *a_xy* s [m] (increasing, from 0 to |b − a|) and the ground
             height there z [m].
         """
-        a = np.asarray(a_xy, float)[:2]
-        b = np.asarray(b_xy, float)[:2]
+        s, z = self.profiles(np.asarray(a_xy, float)[None, :2], np.asarray(b_xy, float)[None, :2])
+        keep = np.r_[True, np.diff(s[0]) > 0]
+        return s[0][keep], z[0][keep]
+
+    def profiles(self, a_xy: ArrayLike, b_xy: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The ground profiles under many plan segments *a_xy* → *b_xy* (each (n, 2)) at once.
+
+        The samples of :meth:`profile` (grid-line crossings, every :attr:`step_m` at most, both
+        ends), padded to one length: row i holds its own samples in increasing s, then copies of
+        its end point (zero-length steps).
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray)
+            s [m] along each segment and z [m], shape (n, k).
+        """
+        a = np.asarray(a_xy, float)[..., :2].reshape(-1, 2)
+        b = np.asarray(b_xy, float)[..., :2].reshape(-1, 2)
         delta = b - a
-        length = float(np.hypot(*delta))
-        t = [np.array([0.0, 1.0])]
+        length = np.hypot(delta[:, 0], delta[:, 1])
+        parts = [np.zeros((len(a), 1)), np.ones((len(a), 1))]
         for k, axis in enumerate((self.x, self.y)):
-            if abs(delta[k]) > 0:
-                tk = (axis - a[k]) / delta[k]
-                t.append(tk[(tk > 0) & (tk < 1)])
-        step = 0.25 * min(np.diff(self.x).min(), np.diff(self.y).min())
-        if length > 0:
-            t.append(np.linspace(0.0, 1.0, int(np.ceil(length / step)) + 1))
-        t = np.unique(np.concatenate(t))
-        pts = a + t[:, None] * delta
-        return t * length, self.height(pts[:, 0], pts[:, 1])
+            lo = np.searchsorted(axis, np.minimum(a[:, k], b[:, k]), side="right")
+            hi = np.searchsorted(axis, np.maximum(a[:, k], b[:, k]), side="left")
+            count = np.where(delta[:, k] != 0, hi - lo, 0)
+            width = int(count.max(initial=0))
+            j = np.minimum(lo[:, None] + np.arange(width), axis.size - 1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = (axis[j] - a[:, k:k + 1]) / delta[:, k:k + 1]
+            parts.append(np.where(np.arange(width) < count[:, None], t, np.nan))
+        n = np.ceil(length / self.step_m).astype(np.int64) + 1  # regular samples per row
+        width = int(n.max(initial=1))
+        k = np.arange(width)
+        parts.append(np.where(k < n[:, None], k / np.maximum(n[:, None] - 1, 1), np.nan))
+        t = np.sort(np.concatenate(parts, axis=1), axis=1)  # NaN (padding) last
+        t = np.where(np.isnan(t), 1.0, np.clip(t, 0.0, 1.0))
+        pts = a[:, None, :] + t[..., None] * delta[:, None, :]
+        return t * length[:, None], self.height(pts[..., 0], pts[..., 1])
 
     def __repr__(self) -> str:
         return (f"Terrain(x {self.x[0]:g}…{self.x[-1]:g} m ({self.x.size}), "
