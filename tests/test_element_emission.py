@@ -74,12 +74,15 @@ def _run(tmp_path, model):
 def test_the_element_emission_is_the_maps_energy_per_element_and_period(tmp_path):
     elements, source_map = _run(tmp_path, "cnossos")
     assert {"rolling", "engine"} == set(elements.part)
-    assert (elements.source_height_m == 0.5).all()
+    # the run's source heights (hvsumo.emission.heights): the car's tyres 0.01 m and engine
+    # 0.30 m (Harmonoise/Nord2000), the B-double's tyres 0.01 m and stack 3.66 m (TNM)
+    assert set(zip(elements.part, elements.source_height_m, strict=True)) == {
+        ("rolling", 0.01), ("engine", 0.30), ("engine", 3.66)}
     assert set(elements.direction) == {"north", "south"}
     # the map's period index, T_p and the element's middle on its carriageway's centre line
     assert set(elements.period_s) == {60.0}
     keys = ["direction", "source_m"]
-    ours = _a_weighted(elements, keys)
+    ours = _a_weighted(elements, keys)  # over the parts and their heights
     theirs = source_map[source_map.LWeq_dBA != 0].set_index(
         ["period_start_s", *keys]).LWeq_dBA
     assert len(ours) == len(theirs) and len(ours) > 100

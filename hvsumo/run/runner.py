@@ -175,12 +175,10 @@ class RunContext:
 
 def source_heights(ctx: RunContext) -> tuple[np.ndarray, np.ndarray]:
     """Per vehicle type of the run (:attr:`RunContext.vehicle_types`), the height of its rolling
-    and of its engine part above the road [m], for the element emission and the noise maps:
-    every part at :data:`~hvsumo.run.receivers.SOURCE_HEIGHT_M` (the receivers' one source)."""
-    from hvsumo.run.receivers import SOURCE_HEIGHT_M
-
-    n = len(ctx.vehicle_types)
-    return np.full(n, SOURCE_HEIGHT_M), np.full(n, SOURCE_HEIGHT_M)
+    and of its engine part above the road [m] (:attr:`RunContext.source_heights`), as arrays
+    for the element emission and the noise maps."""
+    heights = np.array([ctx.source_heights[t] for t in ctx.vehicle_types], float).reshape(-1, 2)
+    return heights[:, 0], heights[:, 1]
 
 
 def vehicle_types(scenario: Scenario) -> VehicleTypes:
@@ -338,10 +336,10 @@ def _place_grids(scenario: Scenario, layout: NetworkLayout):
 
 
 def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dict,
-                figures: FigureProcess | None) -> object:
+                draw=None) -> object:
     """The receiver grids' levels by the energy path: ``grid_levels.parquet``, the GeoTIFFs
-    and (with *figures*) a figure per grid and period; returns the contour layer for
-    ``run.gpkg`` (:mod:`hvsumo.run.noise_maps`)."""
+    and (with *draw*, which submits a figure job) a figure per grid and period; returns the
+    contour layer for ``run.gpkg`` (:mod:`hvsumo.run.noise_maps`)."""
     from hvsumo.run.figures import write_noise_map_figures
     from hvsumo.run.noise_maps import (
         LEVEL_COLUMNS,
@@ -363,16 +361,15 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
     summary["outputs"].update(grid_levels="grid_levels.parquet",
                               noise_maps=write_noise_maps(out, placed, levels, ctx.net,
                                                           ctx.metadata))
-    if figures is not None:
+    if draw is not None:  # a job per grid and period
         roads = [layout.centre_lines[d][:, 1:3] for d in layout.roads] if layout.corridor \
             else [s[:, :2] for s in layout.network.shapes]
-        # row i at ys[i], as contourf takes it
-        maps = [(g.name, g.xs, g.ys, {m: raster(g, got[m])[::-1] for m in LEVEL_COLUMNS
-                                      if m in got}) for g, got in zip(placed, levels,
-                                                                      strict=True)]
-        figures.submit(write_noise_map_figures, out, scenario, maps, roads,
-                       None if receivers is None else receivers[["x_m", "y_m"]].to_numpy(float),
-                       ctx.metadata)
+        at = None if receivers is None else receivers[["x_m", "y_m"]].to_numpy(float)
+        for g, got in zip(placed, levels, strict=True):
+            for m in (m for m in LEVEL_COLUMNS if m in got):  # row i at ys[i], for contourf
+                draw(False, write_noise_map_figures, out, scenario,
+                     [(g.name, g.xs, g.ys, {m: raster(g, got[m])[::-1]})], roads, at,
+                     ctx.metadata)
     return contours(placed, levels, *crs_and_offset(ctx.net))
 
 
@@ -639,7 +636,7 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
     noise_contours = None if grids is None else _noise_maps(
-        ctx, sinks, grids, receivers, summary, figures if drawing else None)
+        ctx, sinks, grids, receivers, summary, draw if drawing else None)
     if _writes_geopackage(spec, receivers is not None or grids is not None):
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 

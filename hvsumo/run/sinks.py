@@ -272,7 +272,7 @@ class ElementEmissionSink:
     the rolling and the engine part of each vehicle type at their heights above the road,
     *rolling_height_m* and *engine_height_m* [m] per vehicle type (one source per distinct part
     and height, :func:`~hvsumo.element_emission.element_sources`); a row of a type the scenario
-    lacks (type index −1) is heard at the first type's heights.
+    lacks (type index −1) is heard at the last type's heights, as the receivers hear it.
     """
 
     def __init__(self, layout: NetworkLayout, spacing_m: float, period_s: float, step_s: float,
@@ -306,7 +306,7 @@ class ElementEmissionSink:
     def add(self, steps: VehicleSteps) -> None:
         e = steps.emission
         element = self.element_of(steps)
-        kind = np.maximum(steps.type_index, 0)
+        kind = steps.type_index
         self.emission.add(steps.step_times, self.step_s, steps.time_s, element,
                           self._rolling[kind], e.rolling_w)
         self.emission.add((), self.step_s, steps.time_s, element, self._engine[kind],
