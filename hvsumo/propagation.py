@@ -284,6 +284,10 @@ def point_source_attenuation(distance_m: ArrayLike, plan_distance_m: ArrayLike,
             + ground_attenuation(plan_distance_m, source_height_m, receiver_height_m, ground))
 
 
+#: Source–receiver pairs :func:`attenuation_matrix` computes at once (whole receivers).
+_MATRIX_PAIRS = 32_768
+
+
 def attenuation_matrix(source_xyz: ArrayLike, receiver_xyz: ArrayLike, source_height_m: ArrayLike,
                        receiver_height_m: ArrayLike, ground=0.0, temperature_c: float = 10.0,
                        humidity_pct: float = 70.0, pressure_kpa: float = REFERENCE_PRESSURE_KPA,
@@ -328,8 +332,9 @@ def attenuation_matrix(source_xyz: ArrayLike, receiver_xyz: ArrayLike, source_he
     Returns
     -------
     numpy.ndarray
-        A [dB], shape (n_rec, n_src, 8), of *dtype*. Vectorised over sources; one pass per
-        receiver, so the temporary memory is that of one (n_src, 8) row.
+        A [dB], shape (n_rec, n_src, 8), of *dtype*. Vectorised over blocks of receivers of at
+        most :data:`_MATRIX_PAIRS` source–receiver pairs (the temporary memory: that many
+        (8,) rows).
 
     References
     ----------
@@ -346,11 +351,15 @@ def attenuation_matrix(source_xyz: ArrayLike, receiver_xyz: ArrayLike, source_he
     gs, gm, gr = (np.broadcast_to(g, (n_rec, n_src)) for g in _ground_factors(ground))
     raised = src + np.stack([np.zeros(n_src), np.zeros(n_src), hs], axis=-1)
     out = np.empty((n_rec, n_src, N_BANDS), dtype=dtype)
-    for j in range(n_rec):
-        plan = np.hypot(rec[j, 0] - src[:, 0], rec[j, 1] - src[:, 1])
-        dist = np.linalg.norm(rec[j] - raised, axis=-1)
-        out[j] = point_source_attenuation(dist, plan, hs, hr[j], (gs[j], gm[j], gr[j]),
-                                          temperature_c, humidity_pct, pressure_kpa)
+    block = max(1, _MATRIX_PAIRS // max(n_src, 1))  # receivers at once
+    for j in range(0, n_rec, block):
+        r = rec[j:j + block, None, :]
+        plan = np.hypot(r[..., 0] - src[:, 0], r[..., 1] - src[:, 1])
+        dist = np.linalg.norm(r - raised, axis=-1)
+        out[j:j + block] = point_source_attenuation(
+            dist, plan, hs, hr[j:j + block, None],
+            (gs[j:j + block], gm[j:j + block], gr[j:j + block]), temperature_c, humidity_pct,
+            pressure_kpa)
     return out
 
 

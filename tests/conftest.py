@@ -19,3 +19,18 @@ def mount_ousley() -> GradeProfile:
 def bdouble():
     """The paper's 6.4 kW/t 9-axle B-double."""
     return preset("b-double-9")
+
+
+#: Where the bundled mixed hour's and day's noise map begins in their files.
+GRID_TABLE = "\n# A noise map over the 8 % grade"
+
+
+@pytest.fixture(scope="session")
+def without_grid():
+    """A bundled scenario's text without its noise map (``[[receiver_grids]]``, the file's last
+    table): the tests of its traffic do not pay for the map, tests/test_noise_maps.py tests
+    the maps."""
+    def cut(text: str) -> str:
+        assert GRID_TABLE in text
+        return text[:text.index(GRID_TABLE)] + "\n"
+    return cut

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,7 @@ MIXED = SCENARIO_DIR / "mount_ousley_mixed.toml"
 
 @pytest.fixture(scope="module")
 def mixed(tmp_path_factory):
-    scenario = load_scenario(MIXED)
+    scenario = replace(load_scenario(MIXED), receiver_grids=())  # its map: test_noise_maps
     result = run_scenario(scenario, tmp_path_factory.mktemp("mixed"), progress=False)
     return scenario, result
 
@@ -88,9 +89,9 @@ def test_trucks_overtake_slower_trucks(mixed):
     assert 0.02 < outer < 0.3  # they pass, then keep to the kerb lane
 
 
-def test_heavy_vehicles_kept_to_the_lanes_the_scenario_allows(tmp_path):
+def test_heavy_vehicles_kept_to_the_lanes_the_scenario_allows(tmp_path, without_grid):
     # issue 10.3: [scenario] heavy_vehicle_lanes = [0] closes the outer lane to trucks
-    text = MIXED.read_text().replace("duration_s = 3600", "duration_s = 900").replace(
+    text = without_grid(MIXED.read_text()).replace("duration_s = 3600", "duration_s = 900").replace(
         "seed = 42", "seed = 42\nheavy_vehicle_lanes = [0]")
     path = tmp_path / "kerb.toml"
     path.write_text(text.replace('"../networks', f'"{MIXED.parent.parent}/networks'))
@@ -146,7 +147,7 @@ def _peak_rss_mb(scenario: Path, out: Path) -> float:
     return peak / 2**20
 
 
-def test_memory_is_bounded_by_duration(tmp_path):
+def test_memory_is_bounded_by_duration(tmp_path, without_grid):
     # issue 4: 1 h and 2 h of the mixed stream (trace flushed every 200 000 rows, point sources
     # streamed to disk): the peak RSS must not grow with the duration, ≤ 10 % more (measured
     # 1.02-1.04; from 30 min to 1 h it still grows 10 % while the network fills and the first
@@ -154,7 +155,8 @@ def test_memory_is_bounded_by_duration(tmp_path):
     # a child process, so the peak is that of the process tree
     peaks = []
     for minutes in (60, 120):
-        text = MIXED.read_text().replace("duration_s = 3600", f"duration_s = {60 * minutes}")
+        text = without_grid(MIXED.read_text()).replace("duration_s = 3600",
+                                                       f"duration_s = {60 * minutes}")
         path = tmp_path / f"mixed_{minutes}.toml"
         path.write_text(text.replace('"../networks', f'"{MIXED.parent.parent}/networks'))
         peaks.append(_peak_rss_mb(path, tmp_path / f"out{minutes}"))

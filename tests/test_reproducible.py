@@ -14,8 +14,8 @@ from hvsumo.trace import read_trace, read_trace_metadata
 pytestmark = pytest.mark.sumo
 
 
-def _short_mixed(tmp_path, seed: int):
-    text = (SCENARIO_DIR / "mount_ousley_mixed.toml").read_text()
+def _short_mixed(tmp_path, seed: int, without_grid):
+    text = without_grid((SCENARIO_DIR / "mount_ousley_mixed.toml").read_text())
     text = text.replace("duration_s = 3600", "duration_s = 240").replace("seed = 42",
                                                                          f"seed = {seed}")
     path = tmp_path / f"mixed_{seed}.toml"
@@ -25,8 +25,8 @@ def _short_mixed(tmp_path, seed: int):
     return out
 
 
-def test_same_seed_same_outputs_other_seed_other_traffic(tmp_path):
-    a, b, c = _short_mixed(tmp_path, 1), _short_mixed(tmp_path, 1), _short_mixed(tmp_path, 2)
+def test_same_seed_same_outputs_other_seed_other_traffic(tmp_path, without_grid):
+    a, b, c = (_short_mixed(tmp_path, seed, without_grid) for seed in (1, 1, 2))
     pd.testing.assert_frame_equal(read_trace(a / "trace.parquet"), read_trace(b / "trace.parquet"))
     pd.testing.assert_frame_equal(pd.read_csv(a / "vehicles.csv", comment="#"),
                                   pd.read_csv(b / "vehicles.csv", comment="#"))

@@ -635,7 +635,8 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
-    noise_contours = None if grids is None else _noise_maps(
+    # a stopped run's maps would cover what it ran: it ends at once instead
+    noise_contours = None if grids is None or partial else _noise_maps(
         ctx, sinks, grids, receivers, summary, draw if drawing else None)
     if _writes_geopackage(spec, receivers is not None or grids is not None):
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
