@@ -14,7 +14,8 @@ stepping, the truck control, the passes over the FCD).
 (``networks/mount_ousley_interchange/interchange.sumocfg``: the interchange hour,
 ``scenarios/mount_ousley_interchange.toml``), else a minimal hvsumo scenario of it: the
 ``.sumocfg`` as it is, hvsumo driving every vehicle of vClass ``trailer`` (as ``semi-6``) and
-``truck`` (as ``rigid-3``), no receivers.
+``truck`` (as ``rigid-3``), no receivers. A bundled scenario's noise map (its
+``[[receiver_grids]]``) is left out: ``benchmarks/noise_map_cost.py`` measures it.
 """
 
 from __future__ import annotations
@@ -38,6 +39,9 @@ from hvsumo.sumo.simulation import sumo_command
 
 ROOT = Path(__file__).resolve().parents[1]
 MIXED = ROOT / "scenarios" / "mount_ousley_mixed.toml"
+#: Where a bundled scenario's noise map begins: left out here (its cost, one-off after the
+#: passes, is benchmarks/noise_map_cost.py's).
+GRID_MARK = "\n# A noise map over the 8 % grade"
 MINIMAL = """[scenario]
 name = "{name} (a .sumocfg, hvsumo driving its trailers and trucks)"
 sumocfg = "{cfg}"
@@ -106,6 +110,11 @@ def main() -> None:
                     else text.replace("[scenario]\n", f"[scenario]\n{duration}\n", 1))
             scenario_path = Path(tmp) / scenario_path.name
             scenario_path.write_text(text.replace('"../networks', f'"{ROOT.as_posix()}/networks'))
+        text = scenario_path.read_text()
+        if GRID_MARK in text:  # the noise map's one-off cost: benchmarks/noise_map_cost.py
+            scenario_path = Path(tmp) / f"nogrid_{scenario_path.name}"
+            scenario_path.write_text(text[:text.index(GRID_MARK)].replace(
+                '"../networks', f'"{ROOT.as_posix()}/networks'))
         rounds = [one_round(scenario_path, Path(tmp), k) for k in range(args.rounds)]
     for k, (hv, _, bare, _) in enumerate(rounds):
         print(f"round {k + 1}: hvsumo {hv:5.1f} s, bare sumo {bare:5.1f} s")

@@ -352,6 +352,7 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
     )
 
     placed, xyz = grids
+    started = time.perf_counter()
     scenario, layout, out = ctx.scenario, ctx.layout, ctx.out
     emission = sinks.elements.emission
     levels = [grid_levels(g, emission.energy, emission.covered_s, xyz, sinks.elements.height_m,
@@ -361,6 +362,7 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
     summary["outputs"].update(grid_levels="grid_levels.parquet",
                               noise_maps=write_noise_maps(out, placed, levels, ctx.net,
                                                           ctx.metadata))
+    summary["wall_noise_maps_s"] = round(time.perf_counter() - started, 3)  # (after wall_s)
     if draw is not None:  # a job per grid and period
         roads = [layout.centre_lines[d][:, 1:3] for d in layout.roads] if layout.corridor \
             else [s[:, :2] for s in layout.network.shapes]
