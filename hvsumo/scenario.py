@@ -19,6 +19,14 @@ from hvsumo.emission.cnossos import COEFFICIENT_SETS
 from hvsumo.emission.heights import MAX_SOURCE_HEIGHT_M, source_heights
 from hvsumo.errors import InputError, near_match
 from hvsumo.fleet import PRESETS, preset
+from hvsumo.site_inputs import (
+    BarrierSpec,
+    BuildingSpec,
+    GroundAreaSpec,
+    barriers_from_tables,
+    buildings_from_tables,
+    ground_areas_from_tables,
+)
 from hvsumo.sumo_inputs import (
     SILENT_VCLASSES,
     SUMO_VCLASSES,
@@ -71,7 +79,8 @@ EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction"
 SOURCE_HEIGHT_KEYS = {"rolling_m", "engine_m"}
 RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", "y_m", "z_m"}
 RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
-PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m"}
+PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m", "terrain",
+                    "ground_method", "barriers_file", "buildings_file", "ground_areas_file"}
 OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands", "geopackage",
                "figures"}
 
@@ -155,12 +164,32 @@ class Receiver:
 class PropagationSpec:
     """ISO 9613-2 settings: ground factor G (one value, or source, middle and receiver regions)
     [0..1], air temperature [°C] and relative humidity [%]; on a network that is not one road,
-    only lanes within *cutoff_m* [m] (plan distance) of a receiver are heard there."""
+    only lanes within *cutoff_m* [m] (plan distance) of a receiver are heard there.
+
+    What stands between road and receivers (:mod:`hvsumo.site_inputs`): *barriers*,
+    *buildings* and *ground_areas* of the scenario's tables, the GIS files that add more
+    (*barriers_file*, *buildings_file*, *ground_areas_file*, read by the run in the network's
+    coordinates), the DEM *terrain* (a GeoTIFF) and the *ground_method*, ``"general"``
+    (§7.3.1) or ``"alternative"`` (§7.3.2)."""
 
     ground: float | tuple[float, float, float] = 0.0
     temperature_c: float = 10.0
     humidity_pct: float = 70.0
     cutoff_m: float = 1000.0
+    barriers: tuple[BarrierSpec, ...] = ()
+    buildings: tuple[BuildingSpec, ...] = ()
+    ground_areas: tuple[GroundAreaSpec, ...] = ()
+    barriers_file: Path | None = None
+    buildings_file: Path | None = None
+    ground_areas_file: Path | None = None
+    terrain: Path | None = None
+    ground_method: str = "general"
+
+    @property
+    def screened(self) -> bool:
+        """Whether barriers or buildings (tables or files) are given."""
+        return bool(self.barriers or self.buildings or self.barriers_file
+                    or self.buildings_file)
 
 
 @dataclass(frozen=True)
@@ -319,7 +348,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         raise InputError(f"TOML syntax error: {err}", source) from None
     root = TomlTable(data, "", source)
     root.finish({"scenario", "trucks", "cars", "flows", "output", "emission", "receivers",
-                 "receiver_lines", "propagation"})
+                 "receiver_lines", "propagation", "barriers", "buildings", "ground_areas"})
     base = path.parent
 
     sc = TomlTable(data.get("scenario", {}), "scenario", source, SCENARIO_KEYS)
@@ -449,6 +478,11 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     pr = TomlTable(data.get("propagation", {}), "propagation", source, PROPAGATION_KEYS)
     ground = pr.get("ground_factor", (float, list), default=0.0, check=_is_ground,
                     expect="G in [0, 1], or [G_source, G_middle, G_receiver]")
+    areas = ground_areas_from_tables(data.get("ground_areas", []), source)
+    areas_file = _site_file(pr, "ground_areas_file", base, source)
+    if (areas or areas_file) and isinstance(ground, list):
+        raise InputError("propagation.ground_factor: with ground areas expected one G (the "
+                         "ground outside them), not [G_source, G_middle, G_receiver]", source)
     propagation = PropagationSpec(
         ground=tuple(float(g) for g in ground) if isinstance(ground, list) else ground,
         temperature_c=pr.get("temperature_c", float, default=10.0,
@@ -456,7 +490,17 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         humidity_pct=pr.get("humidity_pct", float, default=70.0,
                             check=lambda v: 10 <= v <= 100, expect="in [10, 100] %"),
         cutoff_m=pr.get("cutoff_m", float, default=1000.0, check=lambda v: 0 < v <= 100_000,
-                        expect="a distance in (0, 100000] m"))
+                        expect="a distance in (0, 100000] m"),
+        barriers=barriers_from_tables(data.get("barriers", []), source),
+        buildings=buildings_from_tables(data.get("buildings", []), source),
+        ground_areas=areas,
+        barriers_file=_site_file(pr, "barriers_file", base, source),
+        buildings_file=_site_file(pr, "buildings_file", base, source),
+        ground_areas_file=areas_file,
+        terrain=_site_file(pr, "terrain", base, source, "DEM"),
+        ground_method=pr.get("ground_method", str, default="general",
+                             check=lambda v: v in ("general", "alternative"),
+                             expect="'general' (ISO 9613-2 §7.3.1) or 'alternative' (§7.3.2)"))
     return Scenario(sumocfg=cfg, routes=routes, additional=additional, begin_s=begin,
                     selections=selections,
                     path=path, name=name, duration_s=duration, step_s=step, seed=seed,
@@ -470,6 +514,13 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                     flows=flows,
                     output=output, emission=emission, receivers=receivers,
                     propagation=propagation, text=text)
+
+
+def _site_file(table: TomlTable, key: str, base: Path, source: str,
+               what: str = "GIS file") -> Path | None:
+    """A ``[propagation]`` file (relative to the scenario), None when not given."""
+    name = table.get(key, str, default=None)
+    return resolve_file(base, name, what, source, f"propagation.{key}") if name else None
 
 
 def emission_spec(table: dict, source: str) -> EmissionSpec:

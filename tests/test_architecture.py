@@ -14,9 +14,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "hvsumo"
 LAYERS = {
     1: ["errors", "lazy", "decibel", "octaves", "grouping", "dynamics", "braking", "fleet",
         "profile", "propagation", "cortn", "metrics", "pointsources", "vehicle_stats",
-        "elevation", "terrain", "ground_areas", "screening", "emission.*"],
+        "elevation", "terrain", "ground_areas", "screening", "road_attenuation",
+        "emission.*"],
     2: ["bundled", "files", "trace", "sumo_inputs", "scenario", "studies.study", "processes",
-        "interrupts", "allocator", "proj_data", "terrain_file"],
+        "interrupts", "allocator", "proj_data", "terrain_file", "site_inputs"],
     3: ["sumo.*"],
     4: ["run.*", "plots.*"],
     5: ["cli", "studies.batch", "studies.results", "studies.compare"],

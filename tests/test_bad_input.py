@@ -115,6 +115,46 @@ SCENARIO_CASES = {
     "source height key typo": (GOOD + '[emission.source_heights]\nbus = {engin_m = 1}\n',
                                "emission.source_heights.bus.engin_m: unknown key "
                                "(did you mean 'engine_m'?)"),
+    # issue 21: barriers, buildings, ground areas (the issue's "Bad input")
+    "barrier of one point": (GOOD + '[[barriers]]\nxy_m = [[0, 10]]\nheight_m = 4\n',
+                             "barriers[0].xy_m: expected a polyline of at least 2 points"),
+    "barrier negative height": (GOOD + '[[barriers]]\nxy_m = [[0, 10], [50, 10]]\n'
+                                'height_m = -4\n', "barriers[0].height_m: expected a height in "
+                                "(0, 500] m above the ground, got -4"),
+    "barrier height and top": (GOOD + '[[barriers]]\nxy_m = [[0, 10], [50, 10]]\nheight_m = 4\n'
+                               'top_z_m = 9\n', "barriers[0]: expected one of height_m"),
+    "barrier tops per point": (GOOD + '[[barriers]]\nxy_m = [[0, 10], [50, 10]]\n'
+                               'top_z_m = [9, 9, 9]\n', "barriers[0].top_z_m: expected one "
+                               "height [m] or one per point (2)"),
+    "corridor barrier backwards": (GOOD + '[[barriers]]\nfrom_chainage_m = 300\n'
+                                   'to_chainage_m = 100\noffset_m = 10\nheight_m = 4\n',
+                                   "barriers[0].to_chainage_m: expected 0 ≤ from_chainage_m < "
+                                   "to_chainage_m"),
+    "corridor barrier without offset": (GOOD + '[[barriers]]\nfrom_chainage_m = 100\n'
+                                        'to_chainage_m = 300\nheight_m = 4\n',
+                                        "barriers[0].offset_m: missing"),
+    "barrier key typo": (GOOD + '[[barriers]]\nxy_m = [[0, 10], [50, 10]]\nheigth_m = 4\n',
+                         "barriers[0].heigth_m: unknown key (did you mean 'height_m'?)"),
+    "building not closed": (GOOD + '[[buildings]]\nfootprint_m = [[0, 30], [20, 30], [40, 30]]'
+                            '\nheight_m = 6\n', "buildings[0].footprint_m: is not closed"),
+    "building self-intersecting": (GOOD + '[[buildings]]\nfootprint_m = [[0, 30], [20, 50], '
+                                   '[20, 30], [0, 50]]\nheight_m = 6\n',
+                                   "buildings[0].footprint_m: intersects itself"),
+    "building without height": (GOOD + '[[buildings]]\nfootprint_m = [[0, 30], [20, 30], '
+                                '[20, 50]]\n', "buildings[0].height_m: missing"),
+    "ground area G above one": (GOOD + '[[ground_areas]]\npolygon_m = [[0, 30], [20, 30], '
+                                '[20, 50]]\nground_factor = 1.2\n',
+                                "ground_areas[0].ground_factor: expected G in [0, 1]"),
+    "ground areas with three G": (GOOD + '[propagation]\nground_factor = [0, 1, 1]\n'
+                                  '[[ground_areas]]\npolygon_m = [[0, 30], [20, 30], [20, 50]]'
+                                  '\nground_factor = 1\n', "propagation.ground_factor: with "
+                                  "ground areas expected one G"),
+    "ground method": (GOOD + '[propagation]\nground_method = "simple"\n',
+                      "propagation.ground_method: expected 'general'"),
+    "missing DEM": (GOOD + '[propagation]\nterrain = "nowhere.tif"\n',
+                    "propagation.terrain: DEM 'nowhere.tif' not found"),
+    "missing barriers file": (GOOD + '[propagation]\nbarriers_file = "walls.gpkg"\n',
+                              "propagation.barriers_file: GIS file 'walls.gpkg' not found"),
     # issue 13: the descent's values
     "negative engine brake": (_edit('preset = "b-double-9"',
                                     'preset = "b-double-9"\nengine_brake_kw = -5'),

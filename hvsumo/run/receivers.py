@@ -7,8 +7,10 @@ at another (per vehicle type: the run's
 its exhaust stack at 3.66 m, a car's engine at 0.30 m). For each receiver, distinct source
 height, direction and source position along the road (every :data:`TABLE_STEP_M`), the
 attenuation of each octave band 63 Hz – 8 kHz is computed once
-(:func:`hvsumo.propagation.attenuation_matrix`: divergence, air absorption, the general-method
-ground term; flat ground at local heights, no barriers, D_c = 0) and stored as the linear factor
+(:func:`hvsumo.road_attenuation.road_attenuation`: ISO 9613-2 over flat open ground at local
+heights, D_c = 0, corrected where the run's :class:`~hvsumo.run.site.Site` has terrain,
+barriers, buildings, ground areas or the alternative ground method) and stored as the linear
+factor
 10^((A_f,k − A_k)/10) with the A-weighting A_f. A run's propagation then costs one gather per
 part (its height and position indexed together) and one energy sum per vehicle-step and
 receiver:
@@ -54,7 +56,8 @@ from hvsumo.metrics import (
     period_steps,
 )
 from hvsumo.octaves import octave_a_weighting
-from hvsumo.propagation import attenuation_matrix
+from hvsumo.road_attenuation import road_attenuation
+from hvsumo.run.site import Site
 from hvsumo.run.vehicle_steps import VehicleSteps
 from hvsumo.scenario import PropagationSpec, Receiver
 from hvsumo.sumo.layout import NetworkLayout
@@ -107,9 +110,10 @@ class LaneBins:
 
 
 def _place_on_network(receivers: tuple[Receiver, ...], layout: NetworkLayout, cutoff_m: float,
-                      source: str | None) -> pd.DataFrame:
+                      source: str | None, terrain=None) -> pd.DataFrame:
     """:func:`place_receivers` on a network that is not one road: receivers by (x, y, z) only,
-    each at most *cutoff_m* from a road; its height above the nearest road surface."""
+    each at most *cutoff_m* from a road; its height above the nearest road surface (above the
+    *terrain* where there is one)."""
     bins = LaneBins(layout)
     n = len(receivers)
     xyz, height = np.zeros((n, 3)), np.zeros(n)
@@ -124,13 +128,14 @@ def _place_on_network(receivers: tuple[Receiver, ...], layout: NetworkLayout, cu
             raise InputError(f"receivers[{i}] ({r.name}): {d[k]:.0f} m from the nearest road, "
                              f"beyond propagation.cutoff_m = {cutoff_m:g} m; expected a receiver "
                              "near the network", source)
-        if np.isnan(xyz[i, 2]):  # height_m above the nearest road surface
-            xyz[i, 2] = bins.points[k, 2] + r.height_m
-        height[i] = xyz[i, 2] - bins.points[k, 2]
+        ground, what = (bins.points[k, 2], "the nearest road surface") if terrain is None \
+            else (float(terrain.height(xyz[i, 0], xyz[i, 1])), "the DEM")
+        if np.isnan(xyz[i, 2]):  # height_m above the ground
+            xyz[i, 2] = ground + r.height_m
+        height[i] = xyz[i, 2] - ground
         if height[i] <= 0:
-            raise InputError(f"receivers[{i}].z_m: {xyz[i, 2]:g} m is not above the nearest road "
-                             f"surface ({bins.points[k, 2]:.2f} m); expected a receiver above "
-                             "the ground", source)
+            raise InputError(f"receivers[{i}].z_m: {xyz[i, 2]:g} m is not above {what} "
+                             f"({ground:.2f} m); expected a receiver above the ground", source)
     return pd.DataFrame({
         "name": [r.name for r in receivers], "x_m": xyz[:, 0], "y_m": xyz[:, 1],
         "z_m": xyz[:, 2], "chainage_m": np.full(n, np.nan), "offset_m": np.full(n, np.nan),
@@ -139,7 +144,8 @@ def _place_on_network(receivers: tuple[Receiver, ...], layout: NetworkLayout, cu
 
 
 def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
-                    source: str | None = None, cutoff_m: float = 1000.0) -> pd.DataFrame:
+                    source: str | None = None, cutoff_m: float = 1000.0,
+                    terrain=None) -> pd.DataFrame:
     """Where the receivers are: both along the road and in network coordinates.
 
     A receiver along the road lies *offset_m* to the left of the northbound centre line at its
@@ -158,7 +164,8 @@ def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
     offset_m are NaN and height_m is above the nearest road surface (any lane's, plan distance);
     a receiver farther than *cutoff_m* [m] from every road is an error. A receiver by (x, y) and
     ``height_m`` (z NaN) is *height_m* above that nearest road surface (on a corridor: above its
-    nearest point on the reference line).
+    nearest point on the reference line). With a *terrain* (the run's DEM,
+    :class:`~hvsumo.terrain.Terrain`) every receiver's height is above the DEM instead.
 
     Raises
     ------
@@ -167,7 +174,7 @@ def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
         a network that is not one road, along the road or beyond the cut-off).
     """
     if layout.network is not None:
-        return _place_on_network(receivers, layout, cutoff_m, source)
+        return _place_on_network(receivers, layout, cutoff_m, source, terrain)
     n = len(receivers)
     chainage, offset = np.zeros(n), np.zeros(n)
     height = np.array([r.height_m for r in receivers], float)
@@ -188,20 +195,22 @@ def place_receivers(receivers: tuple[Receiver, ...], layout: NetworkLayout,
             left = layout.left_normals(samples[k])
             chainage[i] = samples[k]
             offset[i] = float(np.dot([x - line[k, 0], y - line[k, 1]], left))
-            if np.isnan(z):  # height_m above the road there
-                z = line[k, 2] + height[i]
-            height[i] = z - line[k, 2]
+            ground, what = (line[k, 2], f"the road surface there (at chainage {samples[k]:g} m)") \
+                if terrain is None else (float(terrain.height(x, y)), "the DEM")
+            if np.isnan(z):  # height_m above the ground
+                z = ground + height[i]
+            height[i] = z - ground
             if height[i] <= 0:
-                raise InputError(f"receivers[{i}].z_m: {z:g} m is not above the road surface "
-                                 f"there ({line[k, 2]:.2f} m at chainage {samples[k]:g} m); "
-                                 "expected a receiver above the ground", source)
+                raise InputError(f"receivers[{i}].z_m: {z:g} m is not above {what} "
+                                 f"({ground:.2f} m); expected a receiver above the ground",
+                                 source)
             xyz[i] = (x, y, z)
     along = ~by_xyz
     if along.any():
         point = layout.centre_at(layout.roads[0], chainage[along])
-        xyz[along] = np.column_stack([
-            point[:, :2] + offset[along][:, None] * layout.left_normals(chainage[along]),
-            point[:, 2] + height[along]])
+        xy = point[:, :2] + offset[along][:, None] * layout.left_normals(chainage[along])
+        ground = point[:, 2] if terrain is None else terrain.height(xy[:, 0], xy[:, 1])
+        xyz[along] = np.column_stack([xy, ground + height[along]])
     return pd.DataFrame({
         "name": [r.name for r in receivers], "x_m": xyz[:, 0], "y_m": xyz[:, 1],
         "z_m": xyz[:, 2], "chainage_m": chainage, "offset_m": offset, "height_m": height,
@@ -230,14 +239,19 @@ class ReceiverPass:
         Vehicle type → (rolling_m, engine_m): the heights of its two sources above the road
         [m], for every type of *vehicle_types* (a run's
         :attr:`~hvsumo.run.runner.RunContext.source_heights`).
+    site : Site, optional
+        Terrain, barriers, buildings and ground areas (:func:`~hvsumo.run.site.build_site`);
+        None: flat open ground.
     """
 
     def __init__(self, receivers: tuple[Receiver, ...], propagation: PropagationSpec,
                  layout: NetworkLayout, step_s: float, vehicle_types: tuple[str, ...],
                  heavy_types=(), start_clock_s: float = 0.0, source: str | None = None, *,
-                 source_heights: Mapping[str, tuple[float, float]]):
+                 source_heights: Mapping[str, tuple[float, float]], site: Site | None = None):
         self.receivers, self.step_s, self.start_clock_s = receivers, step_s, start_clock_s
-        self.sites = place_receivers(receivers, layout, source, propagation.cutoff_m)
+        self.site = site or Site()
+        self.sites = place_receivers(receivers, layout, source, propagation.cutoff_m,
+                                     self.site.terrain)
         self.types = tuple(vehicle_types)
         self._heavy_type = np.array([t in set(heavy_types) for t in self.types], bool)
         self._facade = np.where(self.sites.facade.to_numpy(bool), FACADE_CORRECTION_DB, 0.0)
@@ -290,23 +304,28 @@ class ReceiverPass:
         first = np.full(len(bins.count), -1, np.int64)
         first[lanes] = np.concatenate([[0], np.cumsum(bins.count[lanes])[:-1]])
         self._bins = (first, bins.count)
-        self._add_table(bins.points[keep], xyz, propagation, weighting, near)
+        self._add_table(bins.points[keep], xyz, propagation, weighting, near,
+                        runs=bins.lane[keep])
 
     def _add_table(self, road_xyz: np.ndarray, xyz: np.ndarray, propagation: PropagationSpec,
-                   weighting: np.ndarray, heard: np.ndarray | None = None) -> None:
+                   weighting: np.ndarray, heard: np.ndarray | None = None,
+                   runs: np.ndarray | None = None) -> None:
         """One lookup table: the A-weighted energy factor of every source height (height-major),
         road point and receiver, laid out (height × point, receiver, band) so that a gather
-        copies whole rows; *heard* (receiver, point) False where a receiver does not hear."""
-        parts = []
-        for h in self.source_heights_m:
-            attenuation = attenuation_matrix(
-                road_xyz, xyz, h, self.sites.height_m.to_numpy(), propagation.ground,
-                propagation.temperature_c, propagation.humidity_pct)
-            energy = to_energy(weighting - attenuation).astype(np.float32)  # (rec, point, band)
-            if heard is not None:
-                energy[~heard] = 0.0
-            parts.append(energy.transpose(1, 0, 2))
-        self._tables.append(np.ascontiguousarray(np.concatenate(parts)))
+        copies whole rows; *heard* (receiver, point) False where a receiver does not hear;
+        *runs* the lane of each point (:func:`~hvsumo.road_attenuation.road_attenuation`)."""
+        site = self.site
+        attenuation = road_attenuation(
+            road_xyz, xyz, self.source_heights_m, self.sites.height_m.to_numpy(), runs=runs,
+            ground=propagation.ground, ground_areas=site.ground_areas,
+            barriers=site.barrier_tops(), buildings=site.buildings, terrain=site.terrain,
+            ground_method=site.ground_method, temperature_c=propagation.temperature_c,
+            humidity_pct=propagation.humidity_pct)
+        energy = to_energy(weighting - attenuation).astype(np.float32)  # (h, rec, point, band)
+        if heard is not None:
+            energy[:, ~heard] = 0.0
+        self._tables.append(np.ascontiguousarray(
+            energy.transpose(0, 2, 1, 3).reshape(-1, len(xyz), energy.shape[-1])))
         self._stride.append(len(road_xyz))
 
     def _rows(self, steps: VehicleSteps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -237,6 +237,10 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     for line in notices:
         print(f"hvsumo: {line}", file=sys.stderr)
     layout = NetworkLayout.from_net(net)
+    receivers = None
+    placed = scenario.receivers if layout.corridor else _anywhere(scenario.receivers)
+    if placed:  # placed (and checked, with their site) before anything is written
+        receivers = _receiver_pass(scenario, types, layout, net, placed)
     routes = write_demand(scenario, dict(layout.routes), out / "sumo" / "routes.rou.xml",
                           trucks_by_sumo=trucks == "sumo")
     # from here on the scenario's trucks are the driven vTypes (vType id → TruckSpec)
@@ -252,15 +256,6 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         stale.unlink(missing_ok=True)
 
     _say_corridor_only(ctx)
-    receivers = None
-    placed = scenario.receivers if ctx.layout.corridor else _anywhere(scenario.receivers)
-    if placed:  # placed (and checked) before SUMO runs; pandas only for them
-        from hvsumo.run.receivers import ReceiverPass
-
-        receivers = ReceiverPass(placed, scenario.propagation, ctx.layout,
-                                 scenario.step_s, ctx.vehicle_types, ctx.heavy_types,
-                                 scenario.start_clock_s, str(scenario.path),
-                                 source_heights=ctx.source_heights)
     job = StepJob(
         command=sumo_command(scenario, net, routes, sumo_dir / "sumo.log", gui)
         + fcd_options(fcd_path),
@@ -300,6 +295,22 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     if partial:
         raise KeyboardInterrupt
     return outputs
+
+
+def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayout, net: Path,
+                   placed: tuple):
+    """The receivers' pass (pandas only for them): their site (:func:`~hvsumo.run.site.
+    build_site`: the DEM, barriers, buildings and ground areas) and their tables."""
+    from hvsumo.run.receivers import ReceiverPass, place_receivers
+    from hvsumo.run.site import build_site
+
+    source = str(scenario.path)
+    spec = scenario.propagation
+    sites = place_receivers(placed, layout, source, spec.cutoff_m)
+    site = build_site(spec, layout, net, sites[["x_m", "y_m"]].to_numpy(), sites.name, source)
+    return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
+                        tuple(types.heavy_axles), scenario.start_clock_s, source,
+                        source_heights=types.source_heights(scenario.emission), site=site)
 
 
 def _anywhere(receivers) -> tuple:
