@@ -30,6 +30,9 @@ class Terrain:
     z : array_like
         Ground heights [m] at the nodes, shape (n_y, n_x) (row i at y[i], column j at x[j]),
         finite.
+    step_m : float, optional
+        The largest spacing of a profile's samples between grid-line crossings [m]; default a
+        quarter of the finest grid spacing.
 
     Raises
     ------
@@ -37,7 +40,7 @@ class Terrain:
         If the axes are not strictly increasing or the heights do not match them.
     """
 
-    def __init__(self, x: ArrayLike, y: ArrayLike, z: ArrayLike):
+    def __init__(self, x: ArrayLike, y: ArrayLike, z: ArrayLike, step_m: float | None = None):
         self.x = np.asarray(x, dtype=float)
         self.y = np.asarray(y, dtype=float)
         self.z = np.asarray(z, dtype=float)
@@ -52,6 +55,10 @@ class Terrain:
             raise InputError("Terrain z: expected finite heights [m] (fill gaps first)")
         for a in (self.x, self.y, self.z):
             a.flags.writeable = False
+        finest = float(min(np.diff(self.x).min(), np.diff(self.y).min()))
+        self.step_m = 0.25 * finest if step_m is None else float(step_m)
+        if not self.step_m > 0:
+            raise InputError(f"Terrain step_m: expected a spacing > 0 m, got {step_m!r}")
 
     def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Ground height [m] at points (x, y) [m], bilinear; the edge values beyond the grid.
@@ -69,12 +76,6 @@ class Terrain:
         fx = (px - self.x[j]) / (self.x[j + 1] - self.x[j])
         fy = (py - self.y[i]) / (self.y[i + 1] - self.y[i])
         return bilinear(self.z, i + fy, j + fx)  # the axes' fractional node indices
-
-    @property
-    def step_m(self) -> float:
-        """The spacing of the profiles' regular samples [m]: a quarter of the finest grid
-        spacing."""
-        return 0.25 * float(min(np.diff(self.x).min(), np.diff(self.y).min()))
 
     def profile(self, a_xy: ArrayLike, b_xy: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """The ground profile under the plan segment from *a_xy* to *b_xy*.

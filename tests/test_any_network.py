@@ -318,6 +318,7 @@ def test_only_lanes_within_the_cut_off_are_tabulated(net):
     at = (Receiver(name="a", xyz_m=(100.0, 40.0, 20.0)),)
     heard = ReceiverPass(at, PropagationSpec(cutoff_m=100.0), layout, 0.5, ("car",),
                          source_heights={"car": (0.01, 0.30)})
+    heard.build_tables()
     first, count = heard._bins
     tabulated = {layout.network.lane_ids[k] for k in np.flatnonzero(first >= 0)}
     assert tabulated == {"ab_0", "ab_1"}  # the ramp starts 500 m away

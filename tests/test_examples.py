@@ -18,6 +18,8 @@ BUNDLED_NAMES = {
     "mount_ousley_single_truck.toml": "Mount Ousley northbound, one B-double",
     "mount_ousley_sumocfg.toml": "Mount Ousley, a SUMO scenario (.sumocfg) as it is, 06:00-06:15",
     "mount_ousley_two_way.toml": "Mount Ousley both directions, mixed traffic, one hour",
+    "mount_ousley_walls.toml": "Mount Ousley northbound, mixed traffic, one hour, terrain and "
+                               "two walls",
 }
 
 

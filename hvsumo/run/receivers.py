@@ -260,16 +260,17 @@ class ReceiverPass:
         #: the distinct source heights [m] the tables hold, and each type's (rolling, engine)
         self.source_heights_m, index = np.unique(heights, return_inverse=True)
         self._height_index = index.reshape(heights.shape).astype(np.intp)
-        xyz = self.sites[["x_m", "y_m", "z_m"]].to_numpy()
-        weighting = octave_a_weighting()
+        self._propagation = propagation
+        self._xyz = self.sites[["x_m", "y_m", "z_m"]].to_numpy()
         self._roads = np.array(layout.roads, dtype=object)
-        self._tables = []  # per road index (one over the lanes near the receivers elsewhere)
-        self._stride = []  # per table: its rows per source height
-        self._bins = None
-        if layout.network is not None:
-            self._network_table(layout, propagation, xyz, weighting)
-        for name in layout.roads if layout.network is None else ():
-            self._add_table(layout.centre_at(name, self.positions), xyz, propagation, weighting)
+        self._tables: list[np.ndarray] | None = None  # per road index (one over the lanes
+        self._stride: list[int] = []  # near the receivers elsewhere); per table its rows per
+        self._bins = None             # source height
+        self._error: Exception | None = None
+        # the road points of each table: (points, heard by each receiver, lane of each point)
+        self._table_points = [self._network_points(layout, propagation)] \
+            if layout.network is not None else [
+                (layout.centre_at(name, self.positions), None, None) for name in layout.roads]
         n_rec = len(receivers)
         self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
                               **{f"{t}_LAeq_dBA": "float64" for t in self.types}}
@@ -287,12 +288,12 @@ class ReceiverPass:
                     "max": np.zeros(shape), "t_max": np.zeros(shape),
                     "brake": np.zeros(shape, bool)}
 
-    def _network_table(self, layout: NetworkLayout, propagation: PropagationSpec,
-                       xyz: np.ndarray, weighting: np.ndarray) -> None:
+    def _network_points(self, layout: NetworkLayout, propagation: PropagationSpec) -> tuple:
         """The lookup of a network that is not one road: every :data:`TABLE_STEP_M` along each
         lane that comes within the cut-off of a receiver (the others are not tabulated); a
         receiver hears only the bins within the cut-off of it."""
         bins = LaneBins(layout)
+        xyz = self._xyz
         heard = np.zeros(len(bins.count), bool)  # lanes within the cut-off of a receiver
         for k in range(len(xyz)):  # one receiver at a time: no (receivers × city) matrix
             close = bins.distances(xyz[k:k + 1, :2])[0] <= propagation.cutoff_m
@@ -304,29 +305,39 @@ class ReceiverPass:
         first = np.full(len(bins.count), -1, np.int64)
         first[lanes] = np.concatenate([[0], np.cumsum(bins.count[lanes])[:-1]])
         self._bins = (first, bins.count)
-        self._add_table(bins.points[keep], xyz, propagation, weighting, near,
-                        runs=bins.lane[keep])
+        return bins.points[keep], near, bins.lane[keep]
 
-    def _add_table(self, road_xyz: np.ndarray, xyz: np.ndarray, propagation: PropagationSpec,
-                   weighting: np.ndarray, heard: np.ndarray | None = None,
-                   runs: np.ndarray | None = None) -> None:
-        """One lookup table: the A-weighted energy factor of every source height (height-major),
-        road point and receiver, laid out (height × point, receiver, band) so that a gather
-        copies whole rows; *heard* (receiver, point) False where a receiver does not hear;
-        *runs* the lane of each point (:func:`~hvsumo.road_attenuation.road_attenuation`)."""
-        site = self.site
-        attenuation = road_attenuation(
-            road_xyz, xyz, self.source_heights_m, self.sites.height_m.to_numpy(), runs=runs,
-            ground=propagation.ground, ground_areas=site.ground_areas,
-            barriers=site.barrier_tops(), buildings=site.buildings, terrain=site.terrain,
-            ground_method=site.ground_method, temperature_c=propagation.temperature_c,
-            humidity_pct=propagation.humidity_pct)
-        energy = to_energy(weighting - attenuation).astype(np.float32)  # (h, rec, point, band)
-        if heard is not None:
-            energy[:, ~heard] = 0.0
-        self._tables.append(np.ascontiguousarray(
-            energy.transpose(0, 2, 1, 3).reshape(-1, len(xyz), energy.shape[-1])))
-        self._stride.append(len(road_xyz))
+    def build_tables(self) -> None:
+        """Compute the lookup tables (once; a run calls it in a thread while SUMO steps, else
+        the first :meth:`add` does): per table the A-weighted energy factor of every source
+        height (height-major), road point and receiver, laid out (height × point, receiver,
+        band) so that a gather copies whole rows, zero where a receiver does not hear the point
+        (:func:`~hvsumo.road_attenuation.road_attenuation` over the :class:`Site`). An error
+        met in the thread is raised by the next call."""
+        if self._error is not None:
+            raise self._error
+        if self._tables is not None:
+            return
+        spec, site, weighting = self._propagation, self.site, octave_a_weighting()
+        tables, stride = [], []
+        try:
+            for points, heard, runs in self._table_points:
+                attenuation = road_attenuation(
+                    points, self._xyz, self.source_heights_m, self.sites.height_m.to_numpy(),
+                    runs=runs, ground=spec.ground, ground_areas=site.ground_areas,
+                    barriers=site.barrier_tops(), buildings=site.buildings,
+                    terrain=site.terrain, ground_method=site.ground_method,
+                    temperature_c=spec.temperature_c, humidity_pct=spec.humidity_pct)
+                energy = to_energy(weighting - attenuation).astype(np.float32)  # (h, rec, pt, k)
+                if heard is not None:
+                    energy[:, ~heard] = 0.0
+                tables.append(np.ascontiguousarray(
+                    energy.transpose(0, 2, 1, 3).reshape(-1, len(self._xyz), energy.shape[-1])))
+                stride.append(len(points))
+        except Exception as err:  # raised again where the tables are needed
+            self._error = err
+            raise
+        self._tables, self._stride = tables, stride
 
     def _rows(self, steps: VehicleSteps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The rows heard (indices), each one's position in its table and its table index."""
@@ -361,6 +372,7 @@ class ReceiverPass:
         dict
             The chunk's step series (:attr:`level_columns`), receiver by receiver.
         """
+        self.build_tables()
         rows, position, table_of = self._rows(steps)
         step_times, time_s, chainage_m = steps.step_times, steps.time_s, steps.position_m
         road, vehicle_type, vehicle_id = steps.road, steps.type_index, steps.vehicle_id

@@ -425,8 +425,9 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
 
 def _import_outputs(scenario: Scenario, receivers) -> None:
-    """Import the modules of the passes and of the run's outputs (a thread, while SUMO steps
-    in its own process: the imports cost about a second that is then not waited for)."""
+    """Import the modules of the passes and of the run's outputs and build the receivers'
+    tables (a thread, while SUMO steps in its own process: the imports cost about a second,
+    the tables over terrain and screens a few, that are then not waited for)."""
     import pyarrow.parquet  # noqa: F401
 
     import hvsumo.run.sinks  # noqa: F401  (pandas)
@@ -435,6 +436,9 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
         import geopandas  # noqa: F401  (imported by hvsumo.run.gis where used)
     if receivers is not None:
         import hvsumo.run.cortn_estimate  # noqa: F401
+
+        with contextlib.suppress(Exception):  # an error is raised again by the first pass
+            receivers.build_tables()
 
 
 def _writes_geopackage(spec: OutputSpec, with_receivers: bool) -> bool:

@@ -5,9 +5,10 @@ coordinates, resolved against the road and the DEM before SUMO starts.
 ``[[buildings]]`` and ``[[ground_areas]]`` give (:mod:`hvsumo.site_inputs`) into a :class:`Site`:
 
 * the DEM (``[propagation] terrain``) as a :class:`~hvsumo.terrain.Terrain` in network
-  coordinates: on a network without a projection (or a DEM without a CRS) the raster's
-  coordinates are the network's; on a network with one, a DEM in the same CRS is shifted by the
-  netOffset (network = projected + offset), a DEM in another CRS is resampled bilinearly
+  coordinates, its profiles sampled at the grid spacing (:data:`PROFILE_STEP_GRIDS`): on a
+  network without a projection (or a DEM without a CRS) the raster's coordinates are the
+  network's; on a network with one, a DEM in the same CRS is shifted by the netOffset
+  (network = projected + offset), a DEM in another CRS is resampled bilinearly
   (:class:`hvsumo.sumo.dem.Dem`) onto a grid of its own pixel size in network coordinates over
   the receivers and the road they hear;
 * each barrier's top edge (x, y, z_top): ``height_m`` above the DEM under each vertex, without
@@ -41,6 +42,11 @@ from hvsumo.terrain import Terrain
 CORRIDOR_VERTEX_STEP_M = 10.0
 #: Spacing of the road points the ground under a barrier is looked up at [m].
 ROAD_STEP_M = 1.0
+#: A run's terrain profiles: samples at every grid-line crossing (the bilinear surface's kinks)
+#: and between them at most this many grid spacings apart (path_attenuation's own default is a
+#: quarter): on the bundled walls scenario's receivers the pass-by energy of every receiver and
+#: source height moves by at most 0.0075 dB, the tables are built 2.7 times faster.
+PROFILE_STEP_GRIDS = 1.0
 
 
 @dataclass(frozen=True)
@@ -174,7 +180,8 @@ def place_terrain(path: Path, net: Path, where: tuple[np.ndarray, np.ndarray],
     from hvsumo.terrain_file import terrain_from_geotiff
 
     proj, offset = network_crs(net)
-    terrain = terrain_from_geotiff(path)
+    read = terrain_from_geotiff(path)
+    terrain = _coarse(read.x, read.y, read.z)
     if proj is None:
         return terrain
     from hvsumo.sumo.dem import Dem, net_to_dem
@@ -184,7 +191,7 @@ def place_terrain(path: Path, net: Path, where: tuple[np.ndarray, np.ndarray],
         return terrain
     transform = net_to_dem(proj, dem, str(net))
     if transform is None:
-        return Terrain(terrain.x + offset[0], terrain.y + offset[1], terrain.z)
+        return _coarse(terrain.x + offset[0], terrain.y + offset[1], terrain.z)
     pts = np.concatenate(where)
     step = abs(float(dem.transform.a))
     lo, hi = pts.min(axis=0) - 2 * step, pts.max(axis=0) + 2 * step
@@ -196,7 +203,14 @@ def place_terrain(path: Path, net: Path, where: tuple[np.ndarray, np.ndarray],
     if np.isnan(z).any():
         raise InputError("the DEM does not cover the receivers and the road they hear (in the "
                          "network's CRS); expected a DEM over them", str(path))
-    return Terrain(x, y, z)
+    return _coarse(x, y, z)
+
+
+def _coarse(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> Terrain:
+    """The run's Terrain: its profiles sampled at the grid-line crossings and at most one grid
+    spacing apart between them (:data:`PROFILE_STEP_GRIDS`)."""
+    finest = float(min(np.diff(x).min(), np.diff(y).min()))
+    return Terrain(x, y, z, step_m=PROFILE_STEP_GRIDS * finest)
 
 
 def _check_cover(terrain: Terrain, points: np.ndarray, what: str, path: Path) -> None:
