@@ -23,22 +23,27 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from hvsumo import __version__
 from hvsumo.allocator import release_free_memory, return_large_blocks
 from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.profile import GradeProfile
-from hvsumo.run.figure_process import FigureProcess
+from hvsumo.run.figure_process import FIGURE_WORKERS, FigureProcess
 from hvsumo.run.figures import (
     FIGURE_1,
     FIGURE_2,
     FIGURE_3,
     draw_figure_1,
+    history_receivers,
+    route_figure_types,
     write_map_figures,
     write_network_map_figure,
     write_paper_figures,
-    write_receiver_figures,
+    write_receiver_histories,
+    write_receiver_lines,
     write_route_figures,
 )
 from hvsumo.scenario import OutputSpec, Scenario
@@ -67,6 +72,9 @@ FCD_FILE, CONTROL_LOG_FILE = "fcd.parquet", "control.log"
 #: the same FCD), and the day's peak memory stays bounded (README, Performance).
 PASSES_MMAP_THRESHOLD_BYTES = 16 << 20
 TRIM_EVERY_CHUNKS = 8
+#: The emitted energy of every road element per source, octave band and period
+#: (:class:`~hvsumo.run.sinks.ElementEmissionSink`).
+ELEMENT_EMISSION_FILE = "element_emission.parquet"
 #: Truck modes of a run: plugin-driven, or left to SUMO's car-following (speed-limit model).
 TRUCK_MODES = ("plugin", "sumo")
 
@@ -165,6 +173,14 @@ class RunContext:
         return self.types.source_heights(self.scenario.emission)
 
 
+def source_heights(ctx: RunContext) -> tuple[np.ndarray, np.ndarray]:
+    """Per vehicle type of the run (:attr:`RunContext.vehicle_types`), the height of its rolling
+    and of its engine part above the road [m] (:attr:`RunContext.source_heights`), as arrays
+    for the element emission and the noise maps."""
+    heights = np.array([ctx.source_heights[t] for t in ctx.vehicle_types], float).reshape(-1, 2)
+    return heights[:, 0], heights[:, 1]
+
+
 def vehicle_types(scenario: Scenario) -> VehicleTypes:
     """How a run of *scenario* treats every vType: its truck tables resolved against the vTypes
     of its SUMO files (:func:`~hvsumo.sumo_inputs.resolve_vehicle_types`)."""
@@ -241,6 +257,8 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     placed = scenario.receivers if layout.corridor else _anywhere(scenario.receivers)
     if placed:  # placed (and checked, with their site) before anything is written
         receivers = _receiver_pass(scenario, types, layout, net, placed)
+    # the receiver grids placed (and checked) before anything of the run is written
+    grids = _place_grids(scenario, layout) if scenario.receiver_grids else None
     routes = write_demand(scenario, dict(layout.routes), out / "sumo" / "routes.rou.xml",
                           trucks_by_sumo=trucks == "sumo")
     # from here on the scenario's trucks are the driven vTypes (vType id → TruckSpec)
@@ -291,7 +309,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         if sinks is None:  # stopped while the streams were being opened: nothing to sum up
             raise KeyboardInterrupt
         outputs = _write_outputs(ctx, stepped, sinks, partial, timing, figures,
-                                 decoder.silent_vehicles, notices)
+                                 decoder.silent_vehicles, notices, grids)
     if partial:
         raise KeyboardInterrupt
     return outputs
@@ -311,6 +329,57 @@ def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayou
     return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
                         tuple(types.heavy_axles), scenario.start_clock_s, source,
                         source_heights=types.source_heights(scenario.emission), site=site)
+def _place_grids(scenario: Scenario, layout: NetworkLayout):
+    """The scenario's receiver grids placed on *layout*
+    (:func:`~hvsumo.run.noise_maps.place_grids`) and the middle of every road element
+    (x, y, z) [m], which the grids' heights and the energy path take."""
+    from hvsumo.run.noise_maps import place_grids
+    from hvsumo.run.sinks import ElementEmissionSink
+
+    spec = scenario.output
+    elements = ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s, scenario.step_s,
+                                   [0.0], [0.0])
+    xyz = elements.element_keys(np.arange(elements.emission.n_elements))[
+        ["x_m", "y_m", "z_m"]].to_numpy(float)
+    return place_grids(scenario.receiver_grids, layout, len(xyz), str(scenario.path)), xyz
+
+
+def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dict,
+                draw=None) -> object:
+    """The receiver grids' levels by the energy path: ``grid_levels.parquet``, the GeoTIFFs
+    and (with *draw*, which submits a figure job) a figure per grid and period; returns the
+    contour layer for ``run.gpkg`` (:mod:`hvsumo.run.noise_maps`)."""
+    from hvsumo.run.figures import write_noise_map_figures
+    from hvsumo.run.noise_maps import (
+        LEVEL_COLUMNS,
+        contours,
+        crs_and_offset,
+        grid_levels,
+        level_table,
+        raster,
+        write_noise_maps,
+    )
+
+    placed, xyz = grids
+    scenario, layout, out = ctx.scenario, ctx.layout, ctx.out
+    emission = sinks.elements.emission
+    levels = [grid_levels(g, emission.energy, emission.covered_s, xyz, sinks.elements.height_m,
+                          scenario.propagation, emission.period_s, scenario.start_clock_s,
+                          cutoff=not layout.corridor) for g in placed]
+    write_table(out / "grid_levels.parquet", level_table(placed, levels), ctx.metadata)
+    summary["outputs"].update(grid_levels="grid_levels.parquet",
+                              noise_maps=write_noise_maps(out, placed, levels, ctx.net,
+                                                          ctx.metadata))
+    if draw is not None:  # a job per grid and period
+        roads = [layout.centre_lines[d][:, 1:3] for d in layout.roads] if layout.corridor \
+            else [s[:, :2] for s in layout.network.shapes]
+        at = None if receivers is None else receivers[["x_m", "y_m"]].to_numpy(float)
+        for g, got in zip(placed, levels, strict=True):
+            for m in (m for m in LEVEL_COLUMNS if m in got):  # row i at ys[i], for contourf
+                draw(False, write_noise_map_figures, out, scenario,
+                     [(g.name, g.xs, g.ys, {m: raster(g, got[m])[::-1]})], roads, at,
+                     ctx.metadata)
+    return contours(placed, levels, *crs_and_offset(ctx.net))
 
 
 def _anywhere(receivers) -> tuple:
@@ -350,6 +419,7 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
     from hvsumo.run.passes import RunPasses
     from hvsumo.run.sinks import (
+        ElementEmissionSink,
         PointSourceMapSink,
         PointSourceSink,
         ReceiverSink,
@@ -371,7 +441,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
     scenario, layout, out, spec = ctx.scenario, ctx.layout, ctx.out, ctx.scenario.output
     partial = stepped.partial
-    emission = EmissionStage(scenario.emission, spec.bands, octaves=receivers is not None)
+    # the octave powers: for the element emission (and the receivers)
+    emission = EmissionStage(scenario.emission, spec.bands, octaves=True)
     # one BLAS thread: the passes' matrix products are small, and OpenBLAS's second thread
     # spins on the core that writes the Parquet files (the mixed hour's passes: 3.0 s with
     # two, 2.7 s with one)
@@ -393,6 +464,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                                    ctx.vehicle_types),
             stats=VehicleStatsSink(layout, spec.point_spacing_m, scenario.step_s),
             references=ReferenceSink(layout, scenario.trucks, spec.point_spacing_m),
+            elements=ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s,
+                                         scenario.step_s, *source_heights(ctx)),
             receivers=None if receivers is None else ReceiverSink(receivers, receiver_stream))
         decoder = FcdDecoder(layout, scenario.trucks, ctx.vehicle_types, ctx.trucks == "plugin",
                              scenario.step_s, EngineBrakeNoise(scenario.engine_brake_share,
@@ -432,8 +505,11 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 
     import hvsumo.run.sinks  # noqa: F401  (pandas)
 
-    if _writes_geopackage(scenario.output, receivers is not None):
+    if _writes_geopackage(scenario.output, receivers is not None or
+                          bool(scenario.receiver_grids)):
         import geopandas  # noqa: F401  (imported by hvsumo.run.gis where used)
+    if scenario.receiver_grids:
+        import rasterio  # noqa: F401  (the noise maps' GeoTIFFs)
     if receivers is not None:
         import hvsumo.run.cortn_estimate  # noqa: F401
 
@@ -483,7 +559,7 @@ def _type_counts(ctx: RunContext, vehicles: pd.DataFrame, silent: dict[str, set[
 def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: bool,
                    timing: RunTiming, figures: FigureProcess | None = None,
                    silent: dict[str, set[str]] | None = None,
-                   notices: list[str] = ()) -> RunResult:
+                   notices: list[str] = (), grids=None) -> RunResult:
     """The tables, figures and summary of a run (each written whole, then renamed); the run's
     figures are drawn in *figures* (:class:`~hvsumo.run.figure_process.FigureProcess`) meanwhile."""
     scenario, out, layout, metadata = ctx.scenario, ctx.out, ctx.layout, ctx.metadata
@@ -518,25 +594,35 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         **_type_counts(ctx, vehicles, silent or {}),
         "notices": list(notices),
         "outputs": {"trace": spec.trace, "point_sources": spec.point_sources,
-                    "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv"},
+                    "point_source_map": "point_source_map.csv", "vehicles": "vehicles.csv",
+                    "element_emission": ELEMENT_EMISSION_FILE},
     }
     drawing = spec.figures and not partial
     profile = scenario_profile(scenario, layout) if layout.corridor and (
         reference_trucks or sinks.receivers) else None
     # the lane elements' centre lines, for the map on the plan and the GeoPackage
     lines = None if layout.corridor else sinks.map.element_lines()
-    if drawing:  # drawn in the figures' process while the tables are written here
+    in_sumo_dir = []  # per job after Figure 1: drawn into sumo/, moved beside the rest
+
+    def draw(into_sumo_dir: bool, job, *args) -> None:
+        figures.submit(job, *args)
+        in_sumo_dir.append(into_sumo_dir)
+
+    if drawing:  # drawn in the figures' processes while the tables are written here
         if layout.corridor:  # along the chainage
-            figures.submit(write_paper_figures, ctx.sumo_dir, scenario,
-                           profile if reference_trucks else None, reference_trucks, metadata)
-            figures.submit(write_map_figures, out, scenario, map_df, metadata,
-                           sinks.references.descent())
+            draw(True, write_paper_figures, ctx.sumo_dir, scenario,
+                 profile if reference_trucks else None, reference_trucks, metadata)
+            draw(False, write_map_figures, out, scenario, map_df, metadata,
+                 sinks.references.descent())
         else:  # each truck type's first vehicle along its own route; the map on the plan
-            figures.submit(write_route_figures, ctx.sumo_dir, scenario,
-                           sinks.references.routes(), reference_trucks, metadata)
-            figures.submit(write_network_map_figure, out, scenario, map_df, lines, metadata)
+            traces = sinks.references.routes()
+            for k, type_id in enumerate(route_figure_types(traces, reference_trucks)):
+                draw(True, write_route_figures, ctx.sumo_dir, scenario, type_id,
+                     traces[type_id], reference_trucks[type_id], metadata, k == 0)
+            draw(False, write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
+    write_table(out / ELEMENT_EMISSION_FILE, sinks.elements.frame(), metadata)
     receivers = events = None
     if sinks.receivers is not None:
         from hvsumo.run.cortn_estimate import cortn_at_receivers
@@ -548,23 +634,36 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                                         on="name")
         events = at.events()
         if drawing:  # drawn while the tables and the GeoPackage are written here
-            figures.submit(write_receiver_figures, out, scenario, receivers, events, metadata)
+            names = history_receivers(receivers)
+            half = -(-len(names) // FIGURE_WORKERS)  # one job per child, in order
+            for group in (names[k:k + half] for k in range(0, len(names), half)):
+                if group:
+                    draw(False, write_receiver_histories, out, scenario, group,
+                         events[events.receiver.isin(group)], metadata)
+            if (receivers.line != "").any():
+                draw(False, write_receiver_lines, out, scenario, receivers, metadata)
         write_table(out / "receivers.csv", receivers, metadata)
         write_table(out / "receiver_hours.csv", at.hours(), metadata)
         write_table(out / "receiver_events.csv", events, metadata)
         summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
-    if _writes_geopackage(spec, receivers is not None):
+    # a stopped run's maps would cover what it ran: it ends at once instead
+    noise_contours = None if grids is None or partial else _noise_maps(
+        ctx, sinks, grids, receivers, summary, draw if drawing else None)
+    if _writes_geopackage(spec, receivers is not None or grids is not None):
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 
-        write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines)
+        write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines,
+                         noise_contours=noise_contours)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
-        # Figure 1's path, Figures 2-3 (in sumo/), the maps' and the receivers' figures
-        _, paper, *others = figures.result()
-        for name in (FIGURE_1, *paper):
-            os.replace(ctx.sumo_dir / name, out / name)
-        summary["figures"] = [FIGURE_1, *paper, *sum(others, [])]
+        # Figure 1's path, then the names each job drew (Figures 2-3 in sumo/)
+        _, *drawn = figures.result()
+        os.replace(ctx.sumo_dir / FIGURE_1, out / FIGURE_1)
+        for into_sumo_dir, names in zip(in_sumo_dir, drawn, strict=True):
+            for name in names if into_sumo_dir else ():
+                os.replace(ctx.sumo_dir / name, out / name)
+        summary["figures"] = [FIGURE_1, *sum(drawn, [])]
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)
