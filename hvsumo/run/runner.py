@@ -253,6 +253,10 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     for line in notices:
         print(f"hvsumo: {line}", file=sys.stderr)
     layout = NetworkLayout.from_net(net)
+    receivers = None
+    placed = scenario.receivers if layout.corridor else _anywhere(scenario.receivers)
+    if placed:  # placed (and checked, with their site) before anything is written
+        receivers = _receiver_pass(scenario, types, layout, net, placed)
     # the receiver grids placed (and checked) before anything of the run is written
     grids = _place_grids(scenario, layout) if scenario.receiver_grids else None
     routes = write_demand(scenario, dict(layout.routes), out / "sumo" / "routes.rou.xml",
@@ -270,15 +274,6 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         stale.unlink(missing_ok=True)
 
     _say_corridor_only(ctx)
-    receivers = None
-    placed = scenario.receivers if ctx.layout.corridor else _anywhere(scenario.receivers)
-    if placed:  # placed (and checked) before SUMO runs; pandas only for them
-        from hvsumo.run.receivers import ReceiverPass
-
-        receivers = ReceiverPass(placed, scenario.propagation, ctx.layout,
-                                 scenario.step_s, ctx.vehicle_types, ctx.heavy_types,
-                                 scenario.start_clock_s, str(scenario.path),
-                                 source_heights=ctx.source_heights)
     job = StepJob(
         command=sumo_command(scenario, net, routes, sumo_dir / "sumo.log", gui)
         + fcd_options(fcd_path),
@@ -320,6 +315,20 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     return outputs
 
 
+def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayout, net: Path,
+                   placed: tuple):
+    """The receivers' pass (pandas only for them): their site (:func:`~hvsumo.run.site.
+    build_site`: the DEM, barriers, buildings and ground areas) and their tables."""
+    from hvsumo.run.receivers import ReceiverPass, place_receivers
+    from hvsumo.run.site import build_site
+
+    source = str(scenario.path)
+    spec = scenario.propagation
+    sites = place_receivers(placed, layout, source, spec.cutoff_m)
+    site = build_site(spec, layout, net, sites[["x_m", "y_m"]].to_numpy(), sites.name, source)
+    return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
+                        tuple(types.heavy_axles), scenario.start_clock_s, source,
+                        source_heights=types.source_heights(scenario.emission), site=site)
 def _place_grids(scenario: Scenario, layout: NetworkLayout):
     """The scenario's receiver grids placed on *layout*
     (:func:`~hvsumo.run.noise_maps.place_grids`) and the middle of every road element
@@ -491,8 +500,9 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
 
 def _import_outputs(scenario: Scenario, receivers) -> None:
-    """Import the modules of the passes and of the run's outputs (a thread, while SUMO steps
-    in its own process: the imports cost about a second that is then not waited for)."""
+    """Import the modules of the passes and of the run's outputs and build the receivers'
+    tables (a thread, while SUMO steps in its own process: the imports cost about a second,
+    the tables over terrain and screens a few, that are then not waited for)."""
     import pyarrow.parquet  # noqa: F401
 
     import hvsumo.run.sinks  # noqa: F401  (pandas)
@@ -504,6 +514,9 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
         import rasterio  # noqa: F401  (the noise maps' GeoTIFFs)
     if receivers is not None:
         import hvsumo.run.cortn_estimate  # noqa: F401
+
+        with contextlib.suppress(Exception):  # an error is raised again by the first pass
+            receivers.build_tables()
 
 
 def _writes_geopackage(spec: OutputSpec, with_receivers: bool) -> bool:
