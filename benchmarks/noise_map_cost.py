@@ -58,7 +58,7 @@ def precompute(scenario: Path, sample_points: int) -> None:
 
     sc = load_scenario(scenario)
     layout = NetworkLayout.from_net(resolve_network(sc))
-    (grid,), xyz = _place_grids(sc, layout)
+    (grid,), _, xyz, _ = _place_grids(sc, layout, resolve_network(sc))
     driven = xyz[:len(xyz) // len(layout.roads)]  # the first road's elements
     heights = (0.01, 0.30, 3.66)  # the day's: tyres, a car's engine, a truck's stack
     rng = np.random.default_rng(1)

@@ -40,6 +40,7 @@ vehs_per_hour = 60
 depart_speed_kmh = 60
 [propagation]
 ground_factor = 0.5
+{barriers}
 [output]
 point_spacing_m = {spacing}
 period_s = 300
@@ -55,12 +56,23 @@ bbox_m = [300, -200, 700, 200]
 AT = ((500, 20), (500, -50), (600, 100), (400, 200), (650, 10))
 
 
-def _run(tmp_path, spacing=10, figures="false", name="out"):
+#: A 4 m wall 7 m to the left of the road (y = +7 m), chainage 420-620 m.
+WALL = """[[barriers]]
+name = "wall"
+from_chainage_m = 420
+to_chainage_m = 620
+offset_m = 7
+height_m = 4
+"""
+
+
+def _run(tmp_path, spacing=10, figures="false", name="out", barriers=""):
     (tmp_path / "road.csv").write_text("start_m,end_m,grade_pct\n0,400,0\n400,1000,8\n")
     receivers = "".join(f'[[receivers]]\nname = "r{x}_{y}"\nx_m = {x}\ny_m = {y}\n'
                         f"height_m = 1.5\n" for x, y in AT)
     path = tmp_path / f"{name}.toml"
-    path.write_text(SCENARIO.format(spacing=spacing, figures=figures, receivers=receivers))
+    path.write_text(SCENARIO.format(spacing=spacing, figures=figures, receivers=receivers,
+                                    barriers=barriers))
     return run_scenario(load_scenario(path), tmp_path / name, progress=False,
                         cache_dir=tmp_path / "cache").out_dir
 
@@ -130,6 +142,22 @@ def test_what_the_element_size_costs(tmp_path):
     far = [f"r{x}_{y}" for x, y in AT if abs(y) >= 50]
     assert difference.loc[far].max() < 0.01
     assert difference.max() < 0.2
+
+
+@pytest.mark.sumo
+def test_behind_a_wall(tmp_path):
+    # the same screened propagation as the receivers' (hvsumo.road_attenuation over the run's
+    # site): behind the wall the energy path gives the receivers' LAeq within 0.1 dB (both
+    # interpolate the wall's correction between sampled road points, the receivers' every
+    # metre, the grid's every 2 m element: measured 0.05 dB at most); the wall takes more than
+    # 5 dB off 20 m behind it, nothing across the road
+    out = _run(tmp_path, spacing=2, barriers=WALL, name="wall", figures="true")
+    screened, receivers = _at_receivers(out)
+    assert (screened - receivers.LAeq_dBA.loc[screened.index]).abs().max() < 0.1
+    open_road, _ = _at_receivers(_run(tmp_path, spacing=2, name="open"))
+    assert open_road["r500_20"] - screened["r500_20"] > 5.0
+    assert abs(open_road["r500_-50"] - screened["r500_-50"]) < 0.05
+    assert (out / "noise_map_g_LAeq.png").is_file()
 
 
 def test_periods_of_a_day_of_hourly_slices():

@@ -19,8 +19,9 @@ _OPEN_ENDS_DB = (-1000.0, 1000.0)
 
 
 def figure_noise_map(path: str | Path, xs: np.ndarray, ys: np.ndarray, image: np.ndarray,
-                     roads: Sequence[np.ndarray], receivers: np.ndarray | None = None, *,
-                     label: str = "LAeq [dB(A)]", title: str | None = None,
+                     roads: Sequence[np.ndarray], receivers: np.ndarray | None = None,
+                     barriers: Sequence[np.ndarray] = (), buildings: Sequence[np.ndarray] = (),
+                     *, label: str = "LAeq [dB(A)]", title: str | None = None,
                      metadata: Mapping[str, str] | None = None) -> Path:
     """A grid's levels as filled contours in the NF S31-130 classes, on the road plan.
 
@@ -36,6 +37,10 @@ def figure_noise_map(path: str | Path, xs: np.ndarray, ys: np.ndarray, image: np
         The roads' centre lines (rows x, y[, z]) [m].
     receivers : numpy.ndarray, optional
         (n, 2) the receivers' x, y [m].
+    barriers : sequence of numpy.ndarray
+        Each barrier's top edge (rows x, y[, z]) [m], drawn as a thick line.
+    buildings : sequence of numpy.ndarray
+        Each building's footprint (rows x, y) [m], drawn grey.
     label : str
         The metric and its unit, in the title.
     title : str, optional
@@ -53,6 +58,16 @@ def figure_noise_map(path: str | Path, xs: np.ndarray, ys: np.ndarray, image: np
         ax.plot(line[:, 0], line[:, 1], color="0.25", linewidth=0.8)
     handles = [Patch(facecolor=c, edgecolor="0.5") for c in NF_S31_130_COLOURS]
     labels = [f"{k} dB(A)" for k in class_labels()]
+    for footprint in buildings:
+        ax.fill(footprint[:, 0], footprint[:, 1], color="0.55", edgecolor="0.2", linewidth=0.5)
+    if len(buildings):
+        handles.append(Patch(facecolor="0.55", edgecolor="0.2"))
+        labels.append("buildings")
+    for k, top in enumerate(barriers):
+        line, = ax.plot(top[:, 0], top[:, 1], color="black", linewidth=2.5)
+        if k == 0:
+            handles.append(line)
+            labels.append("barriers")
     if receivers is not None and len(receivers):
         handles.append(ax.scatter(receivers[:, 0], receivers[:, 1], s=14, color="black",
                                   marker="^", zorder=3))

@@ -207,11 +207,12 @@ def write_map_figures(out: Path, scenario: Scenario, map_df: pd.DataFrame,
 
 
 def write_noise_map_figures(out: Path, scenario: Scenario, maps: list, roads: list,
-                            receivers, metadata: dict[str, str]) -> list:
+                            receivers, metadata: dict[str, str], barriers=(),
+                            buildings=()) -> list:
     """A noise map per grid and period: *maps* holds per grid (name, xs, ys, {metric: image}),
     the images as :func:`hvsumo.run.noise_maps.raster` without its flip (row i at ys[i]);
-    *roads* the roads' centre lines, *receivers* (n, 2) their x, y [m] or None. Written as
-    ``noise_map_<grid>_<metric>.png``."""
+    *roads* the roads' centre lines, *receivers* (n, 2) their x, y [m] or None, *barriers*
+    their tops and *buildings* their footprints. Written as ``noise_map_<grid>_<metric>.png``."""
     from hvsumo import plots
 
     written = []
@@ -220,6 +221,6 @@ def write_noise_map_figures(out: Path, scenario: Scenario, maps: list, roads: li
             unit = "dB" if metric.startswith("L") and not metric.startswith("LAeq") else "dB(A)"
             written.append(plots.figure_noise_map(
                 out / f"noise_map_{name}_{metric}.png", xs, ys, image, roads, receivers,
-                label=f"{metric} [{unit}]", title=f"{scenario.name}: grid {name}",
-                metadata=metadata).name)
+                barriers, buildings, label=f"{metric} [{unit}]",
+                title=f"{scenario.name}: grid {name}", metadata=metadata).name)
     return written

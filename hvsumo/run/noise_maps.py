@@ -53,8 +53,9 @@ from hvsumo.noise_map import (
     slice_energy_at,
 )
 from hvsumo.octaves import octave_a_weighting
-from hvsumo.propagation import attenuation_matrix
+from hvsumo.road_attenuation import ANGLE_STEP, MAX_STEP_POINTS, road_attenuation
 from hvsumo.run.receivers import TABLE_STEP_M, LaneBins
+from hvsumo.run.site import Site
 from hvsumo.scenario import PropagationSpec, ReceiverGrid
 from hvsumo.sumo.layout import NetworkLayout
 
@@ -129,8 +130,9 @@ def road_surface(layout: NetworkLayout) -> np.ndarray:
 
 
 def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
-                n_elements: int, source: str | None = None) -> list[PlacedGrid]:
-    """The points of each grid (module notes).
+                n_elements: int, source: str | None = None, site_of=None
+                ) -> tuple[list[PlacedGrid], Site]:
+    """The points of each grid (module notes), on the run's site.
 
     Parameters
     ----------
@@ -140,6 +142,16 @@ def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
         The road elements, for the time estimate of a large grid.
     source : str, optional
         The scenario file, for the errors.
+    site_of : callable, optional
+        ``site_of(xy, names)``: the run's :class:`~hvsumo.run.site.Site` for points that
+        outline every grid (:func:`hvsumo.run.site.build_site`, which checks that a DEM
+        covers them); None: open flat ground.
+
+    Returns
+    -------
+    list of PlacedGrid, Site
+        The grids, their points ``height_m`` above the DEM where the site has one (else above
+        the road surface, :func:`road_surface`), none inside a building; and the site.
 
     Raises
     ------
@@ -149,53 +161,78 @@ def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
     """
     import shapely
 
+    axes = [_grid_axes(grid, i, layout, n_elements, source) for i, grid in enumerate(grids)]
+    outline = np.concatenate([np.concatenate([
+        np.column_stack([xs, np.full(len(xs), ys[0])]),
+        np.column_stack([xs, np.full(len(xs), ys[-1])]),
+        np.column_stack([np.full(len(ys), xs[0]), ys]),
+        np.column_stack([np.full(len(ys), xs[-1]), ys])]) for xs, ys, _ in axes])
+    names = [f"receiver_grids point ({x:.0f}, {y:.0f})" for x, y in outline]
+    site = Site() if site_of is None else site_of(outline, names)
     surface = road_surface(layout)
     tree = shapely.STRtree(shapely.points(surface[:, :2]))
     placed = []
-    for i, grid in enumerate(grids):
-        where = f"receiver_grids[{i}]"
-        around, around_w, roads, road_w = _road_lines(layout, grid, where, source)
-        s = grid.spacing_m
-        if grid.bbox_m is not None:
-            x0, y0, x1, y1 = grid.bbox_m
-        else:
-            points = np.concatenate(around)
-            x0, y0 = np.floor((points.min(axis=0) - grid.buffer_m) / s) * s
-            x1, y1 = np.ceil((points.max(axis=0) + grid.buffer_m) / s) * s
-        xs = x0 + s * np.arange(int(np.floor((x1 - x0) / s + 1e-9)) + 1)
-        ys = y0 + s * np.arange(int(np.floor((y1 - y0) / s + 1e-9)) + 1)
-        n = len(xs) * len(ys)
-        if n > MAX_GRID_POINTS and not grid.allow_large:
-            minutes = n * n_elements / PATHS_PER_S / 60.0
-            raise InputError(f"{where}.spacing_m: {s:g} m gives {n:,} points, more than "
-                             f"{MAX_GRID_POINTS:,} (about {minutes:.0f} min of propagation "
-                             f"from {n_elements:,} road elements); expected a coarser spacing_m, a "
-                             "smaller area, or allow_large = true", source)
+    for i, (grid, (xs, ys, keep)) in enumerate(zip(grids, axes, strict=True)):
         x, y = np.meshgrid(xs, ys)
-        keep = np.ones(x.shape, bool)
-        for w in sorted(set(road_w)):  # off the carriageways
-            group = shapely.MultiLineString([ln for ln, wl in zip(roads, road_w, strict=True)
-                                             if wl == w])
-            shapely.prepare(group)
-            keep &= ~shapely.dwithin(group, shapely.points(x, y), w)
-        if grid.buffer_m is not None:
-            group = shapely.MultiLineString(list(around))
-            shapely.prepare(group)
-            keep &= shapely.dwithin(group, shapely.points(x, y), grid.buffer_m)
+        for footprint, _ in site.buildings:  # no point inside a building
+            polygon = shapely.Polygon(footprint)
+            shapely.prepare(polygon)
+            keep &= ~shapely.contains_xy(polygon, x, y)
         if not keep.any():
-            raise InputError(f"{where}: no point left off the carriageways; expected a grid "
-                             "around the roads", source)
+            raise InputError(f"receiver_grids[{i}]: no point left off the carriageways and "
+                             "buildings; expected a grid around the roads", source)
         kept = np.column_stack([x[keep], y[keep]])
-        nearest = tree.query_nearest(shapely.points(kept), return_distance=False,
-                                     all_matches=False)[1]
-        z = surface[nearest, 2] + grid.height_m
-        placed.append(PlacedGrid(grid, xs, ys, keep, np.column_stack([kept, z])))
-    return placed
+        if site.terrain is not None:
+            ground = site.terrain.height(kept[:, 0], kept[:, 1])
+        else:
+            ground = surface[tree.query_nearest(shapely.points(kept), return_distance=False,
+                                                all_matches=False)[1], 2]
+        placed.append(PlacedGrid(grid, xs, ys, keep,
+                                 np.column_stack([kept, ground + grid.height_m])))
+    return placed, site
+
+
+def _grid_axes(grid: ReceiverGrid, i: int, layout: NetworkLayout, n_elements: int,
+               source: str | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(xs, ys, the points kept off the carriageways and within the buffer) of one grid."""
+    import shapely
+
+    where = f"receiver_grids[{i}]"
+    around, _, roads, road_w = _road_lines(layout, grid, where, source)
+    s = grid.spacing_m
+    if grid.bbox_m is not None:
+        x0, y0, x1, y1 = grid.bbox_m
+    else:
+        points = np.concatenate(around)
+        x0, y0 = np.floor((points.min(axis=0) - grid.buffer_m) / s) * s
+        x1, y1 = np.ceil((points.max(axis=0) + grid.buffer_m) / s) * s
+    xs = x0 + s * np.arange(int(np.floor((x1 - x0) / s + 1e-9)) + 1)
+    ys = y0 + s * np.arange(int(np.floor((y1 - y0) / s + 1e-9)) + 1)
+    n = len(xs) * len(ys)
+    if n > MAX_GRID_POINTS and not grid.allow_large:
+        minutes = n * n_elements / PATHS_PER_S / 60.0
+        raise InputError(f"{where}.spacing_m: {s:g} m gives {n:,} points, more than "
+                         f"{MAX_GRID_POINTS:,} (about {minutes:.0f} min of propagation "
+                         f"from {n_elements:,} road elements); expected a coarser spacing_m, a "
+                         "smaller area, or allow_large = true", source)
+    x, y = np.meshgrid(xs, ys)
+    keep = np.ones(x.shape, bool)
+    for w in sorted(set(road_w)):  # off the carriageways
+        group = shapely.MultiLineString([ln for ln, wl in zip(roads, road_w, strict=True)
+                                         if wl == w])
+        shapely.prepare(group)
+        keep &= ~shapely.dwithin(group, shapely.points(x, y), w)
+    if grid.buffer_m is not None:
+        group = shapely.MultiLineString(list(around))
+        shapely.prepare(group)
+        keep &= shapely.dwithin(group, shapely.points(x, y), grid.buffer_m)
+    return xs, ys, keep
 
 
 def grid_levels(grid: PlacedGrid, energy: np.ndarray, covered_s: np.ndarray,
-                element_xyz: np.ndarray, source_height_m: np.ndarray,
-                propagation: PropagationSpec, period_s: float, start_clock_s: float,
+                element_xyz: np.ndarray, element_run: np.ndarray, spacing_m: float,
+                source_height_m: np.ndarray, propagation: PropagationSpec, period_s: float,
+                start_clock_s: float, site: Site | None = None,
                 cutoff: bool = False) -> dict[str, np.ndarray]:
     """The map's metrics at every kept point of *grid* (module notes).
 
@@ -209,11 +246,20 @@ def grid_levels(grid: PlacedGrid, energy: np.ndarray, covered_s: np.ndarray,
         T_p of each slice [s].
     element_xyz : numpy.ndarray
         (n_elements, 3) each element's middle on the road surface [m].
+    element_run : numpy.ndarray
+        (n_elements,) each element's road or lane: the screened attenuation is interpolated
+        between sampled elements of one run only (:func:`~hvsumo.road_attenuation.
+        road_attenuation`).
+    spacing_m : float
+        The elements' length [m] (their sampling by angle is the receivers' per metre).
     source_height_m : numpy.ndarray
         Each source's height above the road [m].
     propagation : PropagationSpec
     period_s, start_clock_s : float
         The slice length [s] and the clock at simulation time 0 [s after midnight].
+    site : Site, optional
+        Terrain, barriers, buildings and ground areas (the receivers' propagation over them);
+        None: flat open ground.
     cutoff : bool
         Hear only the elements within ``propagation.cutoff_m`` of a point (a network that is
         not one road, as its receivers).
@@ -223,30 +269,36 @@ def grid_levels(grid: PlacedGrid, energy: np.ndarray, covered_s: np.ndarray,
     dict of str to numpy.ndarray
         :func:`hvsumo.noise_map.period_levels`, each of shape (m,) [dB(A)].
     """
+    site = site or Site()
     heard = np.flatnonzero(energy.sum(axis=(0, 2, 3)) > 0)
     n_slices = energy.shape[0]
     received = np.zeros((n_slices, len(grid.xyz)))
     if len(heard):
         weighting = octave_a_weighting()
         heights = np.unique(source_height_m)
-        # per height, the energy of its sources together: (slices, elements heard, 8)
-        by_height = [energy[:, heard][:, :, source_height_m == h].sum(axis=2) for h in heights]
+        # per height, the energy of its sources together: (heights, slices, elements heard, 8)
+        by_height = np.stack([energy[:, heard][:, :, source_height_m == h].sum(axis=2)
+                              for h in heights])
         sources = element_xyz[heard]
-        step = max(1, TABLE_CHUNK_VALUES // (len(heard) * 8))
+        step = max(1, TABLE_CHUNK_VALUES // (len(heard) * len(heights) * 8))
         receiver_height = np.full(len(grid.xyz), grid.spec.height_m)
         for start in range(0, len(grid.xyz), step):
             points = grid.xyz[start:start + step]
-            for h, e in zip(heights, by_height, strict=True):
-                weighted = to_energy(weighting - attenuation_matrix(
-                    sources, points, h, receiver_height[start:start + step], propagation.ground,
-                    propagation.temperature_c, propagation.humidity_pct))
-                if cutoff:
-                    far = np.hypot(points[:, None, 0] - sources[None, :, 0],
-                                   points[:, None, 1] - sources[None, :, 1]) \
-                        > propagation.cutoff_m
-                    weighted[far] = 0.0
-                received[:, start:start + step] += slice_energy_at(e[:, :, None, :],
-                                                                   weighted[:, :, None, :])
+            attenuation = road_attenuation(
+                sources, points, heights, receiver_height[start:start + step],
+                runs=element_run[heard], ground=propagation.ground,
+                ground_areas=site.ground_areas, barriers=site.barrier_tops(),
+                buildings=site.buildings, terrain=site.terrain,
+                ground_method=site.ground_method, temperature_c=propagation.temperature_c,
+                humidity_pct=propagation.humidity_pct, angle_step=ANGLE_STEP / spacing_m,
+                max_step_points=max(1, int(MAX_STEP_POINTS / spacing_m)))
+            weighted = to_energy(weighting - attenuation)  # (heights, points, elements, 8)
+            if cutoff:
+                far = np.hypot(points[:, None, 0] - sources[None, :, 0],
+                               points[:, None, 1] - sources[None, :, 1]) > propagation.cutoff_m
+                weighted[:, far] = 0.0
+            received[:, start:start + step] = slice_energy_at(
+                by_height.transpose(1, 2, 0, 3), weighted.transpose(1, 2, 0, 3))
     start_s = np.arange(n_slices) * period_s
     return period_levels(received, covered_s, map_periods(start_s, covered_s, period_s,
                                                           start_clock_s))

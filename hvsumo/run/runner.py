@@ -258,7 +258,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     if placed:  # placed (and checked, with their site) before anything is written
         receivers = _receiver_pass(scenario, types, layout, net, placed)
     # the receiver grids placed (and checked) before anything of the run is written
-    grids = _place_grids(scenario, layout) if scenario.receiver_grids else None
+    grids = _place_grids(scenario, layout, net) if scenario.receiver_grids else None
     routes = write_demand(scenario, dict(layout.routes), out / "sumo" / "routes.rou.xml",
                           trucks_by_sumo=trucks == "sumo")
     # from here on the scenario's trucks are the driven vTypes (vType id → TruckSpec)
@@ -329,19 +329,26 @@ def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayou
     return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
                         tuple(types.heavy_axles), scenario.start_clock_s, source,
                         source_heights=types.source_heights(scenario.emission), site=site)
-def _place_grids(scenario: Scenario, layout: NetworkLayout):
-    """The scenario's receiver grids placed on *layout*
-    (:func:`~hvsumo.run.noise_maps.place_grids`) and the middle of every road element
-    (x, y, z) [m], which the grids' heights and the energy path take."""
+def _place_grids(scenario: Scenario, layout: NetworkLayout, net: Path):
+    """The scenario's receiver grids placed on *layout* and the run's site
+    (:func:`~hvsumo.run.noise_maps.place_grids`; the DEM, barriers, buildings and ground areas
+    of :func:`~hvsumo.run.site.build_site`), and the road elements' middles (x, y, z) [m] and
+    runs, which the energy path takes."""
     from hvsumo.run.noise_maps import place_grids
     from hvsumo.run.sinks import ElementEmissionSink
+    from hvsumo.run.site import build_site
 
-    spec = scenario.output
+    spec, source = scenario.output, str(scenario.path)
     elements = ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s, scenario.step_s,
                                    [0.0], [0.0])
     xyz = elements.element_keys(np.arange(elements.emission.n_elements))[
         ["x_m", "y_m", "z_m"]].to_numpy(float)
-    return place_grids(scenario.receiver_grids, layout, len(xyz), str(scenario.path)), xyz
+
+    def site_of(xy, names):
+        return build_site(scenario.propagation, layout, net, xy, names, source)
+
+    placed, site = place_grids(scenario.receiver_grids, layout, len(xyz), source, site_of)
+    return placed, site, xyz, elements.runs
 
 
 def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dict,
@@ -360,13 +367,14 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
         write_noise_maps,
     )
 
-    placed, xyz = grids
+    placed, site, xyz, runs = grids
     started = time.perf_counter()
     scenario, layout, out = ctx.scenario, ctx.layout, ctx.out
     emission = sinks.elements.emission
-    levels = [grid_levels(g, emission.energy, emission.covered_s, xyz, sinks.elements.height_m,
+    levels = [grid_levels(g, emission.energy, emission.covered_s, xyz, runs,
+                          scenario.output.point_spacing_m, sinks.elements.height_m,
                           scenario.propagation, emission.period_s, scenario.start_clock_s,
-                          cutoff=not layout.corridor) for g in placed]
+                          site, cutoff=not layout.corridor) for g in placed]
     write_table(out / "grid_levels.parquet", level_table(placed, levels), ctx.metadata)
     summary["outputs"].update(grid_levels="grid_levels.parquet",
                               noise_maps=write_noise_maps(out, placed, levels, ctx.net,
@@ -380,7 +388,7 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
             for m in (m for m in LEVEL_COLUMNS if m in got):  # row i at ys[i], for contourf
                 draw(False, write_noise_map_figures, out, scenario,
                      [(g.name, g.xs, g.ys, {m: raster(g, got[m])[::-1]})], roads, at,
-                     ctx.metadata)
+                     ctx.metadata, list(site.barriers), [f for f, _ in site.buildings])
     return contours(placed, levels, *crs_and_offset(ctx.net))
 
 

@@ -288,6 +288,13 @@ class ElementEmissionSink:
             rolling_height_m, engine_height_m)
         self.emission = ElementEmission(n, len(self.part), period_s)
 
+    @property
+    def runs(self) -> np.ndarray:
+        """Each element's run: its road on a corridor, its lane elsewhere (int64)."""
+        if self.elements is not None:
+            return self.elements.lane.astype(np.int64)
+        return np.arange(self.emission.n_elements, dtype=np.int64) // self.per_road
+
     def element_of(self, steps: VehicleSteps) -> np.ndarray:
         """Each row's element (−1 off the elements), as the map's emitted energy takes it."""
         if self.elements is not None:
