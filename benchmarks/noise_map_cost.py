@@ -51,14 +51,15 @@ def scenarios(scenario: Path, tmp: Path) -> dict[str, Path]:
 def precompute(scenario: Path, sample_points: int) -> None:
     """The screened precompute's cost per path, against the flat table's, extrapolated."""
     from hvsumo.propagation import attenuation_matrix, path_attenuation
-    from hvsumo.run.runner import _place_grids, resolve_network
+    from hvsumo.run.runner import _place_maps, resolve_network
     from hvsumo.scenario import load_scenario
     from hvsumo.sumo.layout import NetworkLayout
     from hvsumo.terrain import Terrain
 
     sc = load_scenario(scenario)
     layout = NetworkLayout.from_net(resolve_network(sc))
-    (grid,), _, xyz, _ = _place_grids(sc, layout, resolve_network(sc))
+    plan = _place_maps(sc, layout, resolve_network(sc))
+    (grid,), xyz = plan.grids, plan.element_xyz
     driven = xyz[:len(xyz) // len(layout.roads)]  # the first road's elements
     heights = (0.01, 0.30, 3.66)  # the day's: tyres, a car's engine, a truck's stack
     rng = np.random.default_rng(1)

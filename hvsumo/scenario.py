@@ -83,6 +83,7 @@ PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m"
                     "ground_method", "barriers_file", "buildings_file", "ground_areas_file"}
 RECEIVER_GRID_KEYS = {"name", "spacing_m", "height_m", "bbox_m", "buffer_m", "edges",
                       "allow_large"}
+FACADE_KEYS = {"name", "spacing_m", "offset_m", "height_m"}
 OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands", "geopackage",
                "figures"}
 
@@ -180,6 +181,18 @@ class ReceiverGrid:
 
 
 @dataclass(frozen=True)
+class FacadeReceivers:
+    """A ``[[facade_receivers]]`` table: a point every ``spacing_m`` [m] along every façade of
+    the run's buildings, ``offset_m`` [m] in front of it, ``height_m`` [m] above the ground,
+    its levels with the façade term of a receiver with ``facade = true``."""
+
+    name: str
+    spacing_m: float
+    offset_m: float = 1.0
+    height_m: float = 4.0
+
+
+@dataclass(frozen=True)
 class PropagationSpec:
     """ISO 9613-2 settings: ground factor G (one value, or source, middle and receiver regions)
     [0..1], air temperature [°C] and relative humidity [%]; on a network that is not one road,
@@ -248,6 +261,7 @@ class Scenario:
     receivers: tuple[Receiver, ...] = ()
     propagation: PropagationSpec = PropagationSpec()
     receiver_grids: tuple[ReceiverGrid, ...] = ()
+    facade_receivers: tuple[FacadeReceivers, ...] = ()
     text: str = field(repr=False, default="")
     #: the user's SUMO scenario: its .sumocfg (None: ``network`` or ``profile``), its route and
     #: additional files (from the .sumocfg, or ``routes`` and ``additional``), and the SUMO time
@@ -368,7 +382,8 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         raise InputError(f"TOML syntax error: {err}", source) from None
     root = TomlTable(data, "", source)
     root.finish({"scenario", "trucks", "cars", "flows", "output", "emission", "receivers",
-                 "receiver_lines", "propagation", "receiver_grids", "barriers", "buildings",
+                 "receiver_lines", "propagation", "receiver_grids", "facade_receivers", "barriers",
+                 "buildings",
                  "ground_areas"})
     base = path.parent
 
@@ -523,10 +538,11 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                              check=lambda v: v in ("general", "alternative"),
                              expect="'general' (ISO 9613-2 §7.3.1) or 'alternative' (§7.3.2)"))
     grids = _receiver_grids(data.get("receiver_grids", []), source)
-    if grids:
+    facades = _facade_receivers(data.get("facade_receivers", []), source)
+    if grids or facades:
         _check_slices(output.period_s, start_clock, source)
     return Scenario(sumocfg=cfg, routes=routes, additional=additional, begin_s=begin,
-                    receiver_grids=grids,
+                    receiver_grids=grids, facade_receivers=facades,
                     selections=selections,
                     path=path, name=name, duration_s=duration, step_s=step, seed=seed,
                     step_method=step_method,
@@ -747,12 +763,31 @@ def _receiver_grids(tables, source: str) -> tuple[ReceiverGrid, ...]:
     return tuple(out)
 
 
+def _facade_receivers(tables, source: str) -> tuple[FacadeReceivers, ...]:
+    """The ``[[facade_receivers]]`` tables (:class:`FacadeReceivers`), validated."""
+    if not isinstance(tables, list):
+        raise InputError("facade_receivers: expected [[facade_receivers]] tables", source)
+    out = []
+    for i, table in enumerate(tables):
+        f = TomlTable(table, f"facade_receivers[{i}]", source, FACADE_KEYS)
+        out.append(FacadeReceivers(
+            f.get("name", str, check=bool, expect="a non-empty string"),
+            f.get("spacing_m", float, check=lambda v: v > 0, expect="a spacing > 0 m"),
+            f.get("offset_m", float, default=1.0, check=lambda v: 0 < v <= 10,
+                  expect="a distance in (0, 10] m in front of the façade"),
+            f.get("height_m", float, default=4.0, check=lambda v: 0 < v <= 100,
+                  expect="a height in (0, 100] m")))
+        f.finish()
+    return tuple(out)
+
+
 def _check_slices(period_s: float, start_clock_s: float, source: str) -> None:
     """With receiver grids the map's periods are cut from the slices of ``[output] period_s``
     (:func:`hvsumo.noise_map.map_periods`): each must lie within one clock hour."""
     if abs(3600.0 / period_s - round(3600.0 / period_s)) > 1e-9 or \
             abs(start_clock_s / period_s - round(start_clock_s / period_s)) > 1e-9:
-        raise InputError(f"output.period_s: {period_s:g} s with receiver_grids; expected a "
+        raise InputError(f"output.period_s: {period_s:g} s with receiver_grids or "
+                         "facade_receivers; expected a "
                          "divisor of 3600 s (e.g. 900, 3600) on whose multiples the start "
                          "time falls, so that each slice lies within one clock hour", source)
 

@@ -56,8 +56,12 @@ SCENARIO_CASES = {
                        "100,000 (about "),
     "grid slices across hours": (_grid("spacing_m = 10\nbbox_m = [0, 0, 100, 100]",
                                        "[output]\nperiod_s = 700\n"),
-                                 "output.period_s: 700 s with receiver_grids; expected a "
+                                 "output.period_s: 700 s with receiver_grids or "
+                                 "facade_receivers; expected a "
                                  "divisor of 3600 s"),
+    "facade receivers without buildings": (
+        GOOD + '[[facade_receivers]]\nname = "f"\nspacing_m = 5\n',
+        "facade_receivers[0]: the run has no buildings"),
     "toml syntax": (_edit('name = "test"', 'name = "test'), "TOML syntax error"),
     "unknown top-level table": (GOOD + "[outputs]\n", "unknown key (did you mean 'output'?)"),
     "unknown scenario key": (_edit("seed = 1", "sed = 1"),

@@ -160,6 +160,41 @@ def test_behind_a_wall(tmp_path):
     assert (out / "noise_map_g_LAeq.png").is_file()
 
 
+#: A building of 40 m × 20 m, 30 m to the left of the road, and a façade line 1 m in front of
+#: its walls every 10 m: its wall facing the road, (500, 30)-(540, 30), in 4 parts, their
+#: middles at x = 505, 515, 525, 535 m, y = 29 m (hvsumo.run.noise_maps.facade_points).
+BUILDING = """[[buildings]]
+name = "house"
+footprint_m = [[500, 30], [540, 30], [540, 50], [500, 50], [500, 30]]
+height_m = 6
+[[facade_receivers]]
+name = "walls"
+spacing_m = 10
+height_m = 1.5
+"""
+
+
+@pytest.mark.sumo
+def test_facade_receivers_and_a_building_on_the_grid(tmp_path):
+    out = _run(tmp_path, spacing=2, barriers=BUILDING + '[[receivers]]\nname = "front"\n'
+               "x_m = 515\ny_m = 29\nheight_m = 1.5\nfacade = true\n", name="house")
+    facades = pd.read_parquet(out / "facade_levels.parquet")
+    # 4 + 2 + 4 + 2 points around the 40 m × 20 m footprint, all of the one building
+    assert len(facades) == 12 and set(facades.building) == {"house"}
+    front = facades[(facades.x_m.round(6) == 515) & (facades.y_m.round(6) == 29)]
+    receivers = pd.read_csv(out / "receivers.csv", comment="#").set_index("name")
+    # the façade term as for a receiver with facade = true (+2.5 dB), the same propagation
+    assert front.LAeq_dBA.iloc[0] == pytest.approx(receivers.loc["front", "LAeq_dBA"],
+                                                   abs=0.05)
+    # the far façade, in the building's shadow, is quieter than the one facing the road
+    back = facades[(facades.x_m.round(6) == 515) & (facades.y_m.round(6) == 51)]
+    assert back.LAeq_dBA.iloc[0] < front.LAeq_dBA.iloc[0] - 5.0
+    # no grid point inside the building or on its walls
+    grid = pd.read_parquet(out / "grid_levels.parquet")
+    inside = grid.x_m.between(500, 540) & grid.y_m.between(30, 50)
+    assert not inside.any() and len(grid) == 41 * 41 - 41 - 5 * 3
+
+
 def test_periods_of_a_day_of_hourly_slices():
     # a constant level L over 24 h from 00:00: LAeq = L in every period, and
     # L_den = L + 10·lg((12 + 4·10^0.5 + 8·10^1) / 24) = L + 6.395 dB (Directive 2002/49/EC)

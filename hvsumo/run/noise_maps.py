@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from hvsumo.cortn import FACADE_CORRECTION_DB
 from hvsumo.decibel import to_energy
 from hvsumo.errors import InputError
 from hvsumo.files import atomic_path
@@ -56,7 +57,7 @@ from hvsumo.octaves import octave_a_weighting
 from hvsumo.road_attenuation import ANGLE_STEP, MAX_STEP_POINTS, road_attenuation
 from hvsumo.run.receivers import TABLE_STEP_M, LaneBins
 from hvsumo.run.site import Site
-from hvsumo.scenario import PropagationSpec, ReceiverGrid
+from hvsumo.scenario import FacadeReceivers, PropagationSpec, ReceiverGrid
 from hvsumo.sumo.layout import NetworkLayout
 
 #: Points of a grid without ``allow_large = true`` [-].
@@ -162,22 +163,24 @@ def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
     import shapely
 
     axes = [_grid_axes(grid, i, layout, n_elements, source) for i, grid in enumerate(grids)]
+    surface = road_surface(layout)
+    # without grids (façade receivers only): points along the road, every 50 m
     outline = np.concatenate([np.concatenate([
         np.column_stack([xs, np.full(len(xs), ys[0])]),
         np.column_stack([xs, np.full(len(xs), ys[-1])]),
         np.column_stack([np.full(len(ys), xs[0]), ys]),
-        np.column_stack([np.full(len(ys), xs[-1]), ys])]) for xs, ys, _ in axes])
+        np.column_stack([np.full(len(ys), xs[-1]), ys])]) for xs, ys, _ in axes]) \
+        if axes else surface[::50, :2]
     names = [f"receiver_grids point ({x:.0f}, {y:.0f})" for x, y in outline]
     site = Site() if site_of is None else site_of(outline, names)
-    surface = road_surface(layout)
     tree = shapely.STRtree(shapely.points(surface[:, :2]))
     placed = []
     for i, (grid, (xs, ys, keep)) in enumerate(zip(grids, axes, strict=True)):
         x, y = np.meshgrid(xs, ys)
-        for footprint, _ in site.buildings:  # no point inside a building
+        for footprint, _ in site.buildings:  # no point inside a building, or on its walls
             polygon = shapely.Polygon(footprint)
             shapely.prepare(polygon)
-            keep &= ~shapely.contains_xy(polygon, x, y)
+            keep &= ~shapely.intersects_xy(polygon, x, y)
         if not keep.any():
             raise InputError(f"receiver_grids[{i}]: no point left off the carriageways and "
                              "buildings; expected a grid around the roads", source)
@@ -190,6 +193,102 @@ def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
         placed.append(PlacedGrid(grid, xs, ys, keep,
                                  np.column_stack([kept, ground + grid.height_m])))
     return placed, site
+
+
+@dataclass(frozen=True)
+class PlacedFacades:
+    """The façade points of a ``[[facade_receivers]]`` table: per point its ``building`` (name)
+    and ``xyz`` (m, 3) [m]."""
+
+    spec: FacadeReceivers
+    building: np.ndarray
+    xyz: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+
+def facade_points(footprint: np.ndarray, spacing_m: float, offset_m: float) -> np.ndarray:
+    """Points (x, y) [m] in front of every façade of a footprint: each edge of length L cut
+    into n = max(1, round(L / spacing_m)) equal parts, a point at the middle of each,
+    *offset_m* out from the edge (the outward normal of the footprint's ring)."""
+    import shapely
+    from shapely.geometry.polygon import orient
+
+    ring = np.asarray(orient(shapely.Polygon(footprint), sign=1.0).exterior.coords)  # CCW
+    out = []
+    for a, b in zip(ring[:-1], ring[1:], strict=True):
+        edge = b - a
+        length = float(np.hypot(*edge))
+        if length == 0:
+            continue
+        n = max(1, int(round(length / spacing_m)))
+        t = (np.arange(n) + 0.5) / n
+        outward = np.array([edge[1], -edge[0]]) / length  # right of a CCW ring's edge
+        out.append(a + t[:, None] * edge + offset_m * outward)
+    return np.concatenate(out)
+
+
+def place_facades(specs: tuple[FacadeReceivers, ...], site: Site, layout: NetworkLayout,
+                  source: str | None = None) -> list[PlacedFacades]:
+    """The points of each ``[[facade_receivers]]`` table on the site's buildings
+    (:func:`facade_points`), none inside a building, ``height_m`` above the DEM where the site
+    has one, else above the road surface (:func:`road_surface`).
+
+    Raises
+    ------
+    InputError
+        Façade receivers on a site without buildings, or a DEM that does not cover them.
+    """
+    import shapely
+
+    from hvsumo.run.site import _check_cover
+
+    if specs and not site.buildings:
+        raise InputError("facade_receivers[0]: the run has no buildings ([[buildings]] or "
+                         "[propagation] buildings_file); expected buildings whose façades "
+                         "they line", source)
+    union = shapely.union_all([shapely.Polygon(f) for f, _ in site.buildings])
+    shapely.prepare(union)
+    surface = road_surface(layout)
+    tree = shapely.STRtree(shapely.points(surface[:, :2]))
+    placed = []
+    for spec in specs:
+        points, names = [], []
+        for (footprint, _), name in zip(site.buildings, site.building_names, strict=True):
+            xy = facade_points(footprint, spec.spacing_m, spec.offset_m)
+            xy = xy[~shapely.contains_xy(union, xy[:, 0], xy[:, 1])]
+            points.append(xy)
+            names.extend([name] * len(xy))
+        xy = np.concatenate(points)
+        if site.terrain is not None:
+            _check_cover(site.terrain, xy, f"facade_receivers '{spec.name}'",
+                         site.terrain_file)
+            ground = site.terrain.height(xy[:, 0], xy[:, 1])
+        else:
+            ground = surface[tree.query_nearest(shapely.points(xy), return_distance=False,
+                                                all_matches=False)[1], 2]
+        placed.append(PlacedFacades(spec, np.array(names, dtype=object),
+                                    np.column_stack([xy, ground + spec.height_m])))
+    return placed
+
+
+def facade_table(facades: list[PlacedFacades], levels: list[dict[str, np.ndarray]]
+                 ) -> pd.DataFrame:
+    """``facade_levels.parquet``: one row per façade point, ``facade`` (its table's name),
+    ``building``, ``x_m``, ``y_m``, ``z_m`` and the levels of :data:`LEVEL_COLUMNS` with the
+    façade term (+ :data:`~hvsumo.cortn.FACADE_CORRECTION_DB`, as a receiver with
+    ``facade = true``)."""
+    frames = []
+    for placed, got in zip(facades, levels, strict=True):
+        n = len(placed.xyz)
+        frame = {"facade": np.full(n, placed.name, dtype=object), "building": placed.building,
+                 "x_m": placed.xyz[:, 0], "y_m": placed.xyz[:, 1], "z_m": placed.xyz[:, 2]}
+        frame.update({column: got[metric] + FACADE_CORRECTION_DB if metric in got
+                      else np.full(n, np.nan) for metric, column in LEVEL_COLUMNS.items()})
+        frames.append(pd.DataFrame(frame))
+    return pd.concat(frames, ignore_index=True)
 
 
 def _grid_axes(grid: ReceiverGrid, i: int, layout: NetworkLayout, n_elements: int,
@@ -229,16 +328,19 @@ def _grid_axes(grid: ReceiverGrid, i: int, layout: NetworkLayout, n_elements: in
     return xs, ys, keep
 
 
-def grid_levels(grid: PlacedGrid, energy: np.ndarray, covered_s: np.ndarray,
+def point_levels(xyz: np.ndarray, height_m: float, energy: np.ndarray, covered_s: np.ndarray,
                 element_xyz: np.ndarray, element_run: np.ndarray, spacing_m: float,
                 source_height_m: np.ndarray, propagation: PropagationSpec, period_s: float,
                 start_clock_s: float, site: Site | None = None,
                 cutoff: bool = False) -> dict[str, np.ndarray]:
-    """The map's metrics at every kept point of *grid* (module notes).
+    """The map's metrics at points (module notes): a grid's kept points, or façade points.
 
     Parameters
     ----------
-    grid : PlacedGrid
+    xyz : numpy.ndarray
+        (m, 3) the points (x, y, z) [m].
+    height_m : float
+        Their height above their ground [m] (the ground term's h_r).
     energy : numpy.ndarray
         E [pW·s], shape (n_slices, n_elements, n_sources, 8)
         (:attr:`~hvsumo.element_emission.ElementEmission.energy`).
@@ -272,7 +374,7 @@ def grid_levels(grid: PlacedGrid, energy: np.ndarray, covered_s: np.ndarray,
     site = site or Site()
     heard = np.flatnonzero(energy.sum(axis=(0, 2, 3)) > 0)
     n_slices = energy.shape[0]
-    received = np.zeros((n_slices, len(grid.xyz)))
+    received = np.zeros((n_slices, len(xyz)))
     if len(heard):
         weighting = octave_a_weighting()
         heights = np.unique(source_height_m)
@@ -281,9 +383,9 @@ def grid_levels(grid: PlacedGrid, energy: np.ndarray, covered_s: np.ndarray,
                               for h in heights])
         sources = element_xyz[heard]
         step = max(1, TABLE_CHUNK_VALUES // (len(heard) * len(heights) * 8))
-        receiver_height = np.full(len(grid.xyz), grid.spec.height_m)
-        for start in range(0, len(grid.xyz), step):
-            points = grid.xyz[start:start + step]
+        receiver_height = np.full(len(xyz), height_m)
+        for start in range(0, len(xyz), step):
+            points = xyz[start:start + step]
             attenuation = road_attenuation(
                 sources, points, heights, receiver_height[start:start + step],
                 runs=element_run[heard], ground=propagation.ground,

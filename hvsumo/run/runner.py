@@ -257,8 +257,9 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     placed = scenario.receivers if layout.corridor else _anywhere(scenario.receivers)
     if placed:  # placed (and checked, with their site) before anything is written
         receivers = _receiver_pass(scenario, types, layout, net, placed)
-    # the receiver grids placed (and checked) before anything of the run is written
-    grids = _place_grids(scenario, layout, net) if scenario.receiver_grids else None
+    # the receiver grids and façade receivers placed (and checked) before anything is written
+    maps = _place_maps(scenario, layout, net) \
+        if scenario.receiver_grids or scenario.facade_receivers else None
     routes = write_demand(scenario, dict(layout.routes), out / "sumo" / "routes.rou.xml",
                           trucks_by_sumo=trucks == "sumo")
     # from here on the scenario's trucks are the driven vTypes (vType id → TruckSpec)
@@ -309,7 +310,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         if sinks is None:  # stopped while the streams were being opened: nothing to sum up
             raise KeyboardInterrupt
         outputs = _write_outputs(ctx, stepped, sinks, partial, timing, figures,
-                                 decoder.silent_vehicles, notices, grids)
+                                 decoder.silent_vehicles, notices, maps)
     if partial:
         raise KeyboardInterrupt
     return outputs
@@ -329,12 +330,12 @@ def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayou
     return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
                         tuple(types.heavy_axles), scenario.start_clock_s, source,
                         source_heights=types.source_heights(scenario.emission), site=site)
-def _place_grids(scenario: Scenario, layout: NetworkLayout, net: Path):
-    """The scenario's receiver grids placed on *layout* and the run's site
-    (:func:`~hvsumo.run.noise_maps.place_grids`; the DEM, barriers, buildings and ground areas
-    of :func:`~hvsumo.run.site.build_site`), and the road elements' middles (x, y, z) [m] and
-    runs, which the energy path takes."""
-    from hvsumo.run.noise_maps import place_grids
+def _place_maps(scenario: Scenario, layout: NetworkLayout, net: Path) -> NoiseMapPlan:
+    """The scenario's receiver grids and façade receivers placed on *layout* and the run's
+    site (:func:`~hvsumo.run.noise_maps.place_grids`, :func:`~hvsumo.run.noise_maps.
+    place_facades`; the DEM, barriers, buildings and ground areas of
+    :func:`~hvsumo.run.site.build_site`), and the road elements the energy path takes."""
+    from hvsumo.run.noise_maps import place_facades, place_grids
     from hvsumo.run.sinks import ElementEmissionSink
     from hvsumo.run.site import build_site
 
@@ -347,34 +348,63 @@ def _place_grids(scenario: Scenario, layout: NetworkLayout, net: Path):
     def site_of(xy, names):
         return build_site(scenario.propagation, layout, net, xy, names, source)
 
-    placed, site = place_grids(scenario.receiver_grids, layout, len(xyz), source, site_of)
-    return placed, site, xyz, elements.runs
+    grids, site = place_grids(scenario.receiver_grids, layout, len(xyz), source, site_of)
+    facades = place_facades(scenario.facade_receivers, site, layout, source)
+    return NoiseMapPlan(grids, facades, site, xyz, elements.runs)
 
 
-def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dict,
-                draw=None) -> object:
-    """The receiver grids' levels by the energy path: ``grid_levels.parquet``, the GeoTIFFs
-    and (with *draw*, which submits a figure job) a figure per grid and period; returns the
-    contour layer for ``run.gpkg`` (:mod:`hvsumo.run.noise_maps`)."""
+@dataclass(frozen=True)
+class NoiseMapPlan:
+    """A run's receiver grids and façade receivers, placed before SUMO starts
+    (:func:`_place_maps`): the grids and façades, the site, and every road element's middle
+    (x, y, z) [m] and run."""
+
+    grids: list
+    facades: list
+    site: object
+    element_xyz: np.ndarray
+    element_runs: np.ndarray
+
+
+def _noise_maps(ctx: RunContext, sinks: RunSinks, plan: NoiseMapPlan, receivers,
+                summary: dict, draw=None) -> object:
+    """The receiver grids' and façade receivers' levels by the energy path:
+    ``grid_levels.parquet``, the GeoTIFFs, ``facade_levels.parquet`` and (with *draw*, which
+    submits a figure job) a figure per grid and period; returns the contour layer for
+    ``run.gpkg`` (None without grids; :mod:`hvsumo.run.noise_maps`)."""
     from hvsumo.run.figures import write_noise_map_figures
     from hvsumo.run.noise_maps import (
         LEVEL_COLUMNS,
         contours,
         crs_and_offset,
-        grid_levels,
+        facade_table,
         level_table,
+        point_levels,
         raster,
         write_noise_maps,
     )
 
-    placed, site, xyz, runs = grids
     started = time.perf_counter()
     scenario, layout, out = ctx.scenario, ctx.layout, ctx.out
-    emission = sinks.elements.emission
-    levels = [grid_levels(g, emission.energy, emission.covered_s, xyz, runs,
-                          scenario.output.point_spacing_m, sinks.elements.height_m,
-                          scenario.propagation, emission.period_s, scenario.start_clock_s,
-                          site, cutoff=not layout.corridor) for g in placed]
+    emission, site = sinks.elements.emission, plan.site
+
+    def levels_at(xyz, height_m):
+        return point_levels(xyz, height_m, emission.energy, emission.covered_s,
+                            plan.element_xyz, plan.element_runs,
+                            scenario.output.point_spacing_m, sinks.elements.height_m,
+                            scenario.propagation, emission.period_s, scenario.start_clock_s,
+                            site, cutoff=not layout.corridor)
+
+    if plan.facades:
+        at_facades = [levels_at(f.xyz, f.spec.height_m) for f in plan.facades]
+        write_table(out / "facade_levels.parquet", facade_table(plan.facades, at_facades),
+                    ctx.metadata)
+        summary["outputs"]["facade_levels"] = "facade_levels.parquet"
+    placed = plan.grids
+    if not placed:
+        summary["wall_noise_maps_s"] = round(time.perf_counter() - started, 3)
+        return None
+    levels = [levels_at(g.xyz, g.spec.height_m) for g in placed]
     write_table(out / "grid_levels.parquet", level_table(placed, levels), ctx.metadata)
     summary["outputs"].update(grid_levels="grid_levels.parquet",
                               noise_maps=write_noise_maps(out, placed, levels, ctx.net,
@@ -516,7 +546,7 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
     import hvsumo.run.sinks  # noqa: F401  (pandas)
 
     if _writes_geopackage(scenario.output, receivers is not None or
-                          bool(scenario.receiver_grids)):
+                          bool(scenario.receiver_grids)):  # (the grids' contours)
         import geopandas  # noqa: F401  (imported by hvsumo.run.gis where used)
     if scenario.receiver_grids:
         import rasterio  # noqa: F401  (the noise maps' GeoTIFFs)
@@ -569,7 +599,7 @@ def _type_counts(ctx: RunContext, vehicles: pd.DataFrame, silent: dict[str, set[
 def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: bool,
                    timing: RunTiming, figures: FigureProcess | None = None,
                    silent: dict[str, set[str]] | None = None,
-                   notices: list[str] = (), grids=None) -> RunResult:
+                   notices: list[str] = (), maps: NoiseMapPlan | None = None) -> RunResult:
     """The tables, figures and summary of a run (each written whole, then renamed); the run's
     figures are drawn in *figures* (:class:`~hvsumo.run.figure_process.FigureProcess`) meanwhile."""
     scenario, out, layout, metadata = ctx.scenario, ctx.out, ctx.layout, ctx.metadata
@@ -659,9 +689,9 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
     # a stopped run's maps would cover what it ran: it ends at once instead
-    noise_contours = None if grids is None or partial else _noise_maps(
-        ctx, sinks, grids, receivers, summary, draw if drawing else None)
-    if _writes_geopackage(spec, receivers is not None or grids is not None):
+    noise_contours = None if maps is None or partial else _noise_maps(
+        ctx, sinks, maps, receivers, summary, draw if drawing else None)
+    if _writes_geopackage(spec, receivers is not None or noise_contours is not None):
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines,
