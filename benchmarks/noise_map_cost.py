@@ -8,13 +8,12 @@ Prints each wall time and peak RSS of the process tree (sampled every 50 ms, as
 ``day_of_traffic.py``), the time the energy path took (``wall_noise_maps_s``), and the ratios
 (target: the grid adds at most 20 % to the wall time; the peak RSS stays bounded).
 
-Then the precompute a DEM and walls would need: ISO 9613-2 with screening and terrain
-(:func:`hvsumo.propagation.path_attenuation`) timed on a sample of the grid's paths (a wall
-along the road, a hill of terrain), against the flat-ground table
-(:func:`hvsumo.propagation.attenuation_matrix`) on the same paths, and both extrapolated to the
-grid's points × road elements × source heights. Runs do not use screened tables yet.
+Then the precompute a DEM and walls need: the same grid over the bundled walls scenario's
+site (``scenarios/mount_ousley_walls.toml``: its DEM and two 4 m walls;
+:func:`hvsumo.road_attenuation.road_attenuation`) against flat open ground, timed on a sample
+of the grid's points and extrapolated to the grid.
 
-    python benchmarks/noise_map_cost.py [--scenario FILE] [--rounds 1] [--sample-points 20]
+    python benchmarks/noise_map_cost.py [--scenario FILE] [--rounds 1] [--sample-points 40]
 """
 
 from __future__ import annotations
@@ -33,6 +32,7 @@ from day_of_traffic import run  # noqa: E402  (the run in its own process, its p
 
 ROOT = Path(__file__).resolve().parents[1]
 DAY = ROOT / "scenarios" / "mount_ousley_day.toml"
+WALLS = ROOT / "scenarios" / "mount_ousley_walls.toml"
 #: Where the bundled scenarios' noise map begins (its comment before [[receiver_grids]]).
 GRID_MARK = "\n# A noise map over the 8 % grade"
 
@@ -48,58 +48,46 @@ def scenarios(scenario: Path, tmp: Path) -> dict[str, Path]:
     return out
 
 
-def precompute(scenario: Path, sample_points: int) -> None:
-    """The screened precompute's cost per path, against the flat table's, extrapolated."""
-    from hvsumo.propagation import attenuation_matrix, path_attenuation
+def precompute(scenario: Path, sample_points: int, tmp: Path) -> None:
+    """The grid's attenuation over the bundled walls scenario's site (its DEM and two 4 m
+    walls) against flat open ground, timed on a sample of the grid's points, extrapolated."""
+    from hvsumo.run.noise_maps import point_levels
     from hvsumo.run.runner import _place_maps, resolve_network
     from hvsumo.scenario import load_scenario
     from hvsumo.sumo.layout import NetworkLayout
-    from hvsumo.terrain import Terrain
 
-    sc = load_scenario(scenario)
-    layout = NetworkLayout.from_net(resolve_network(sc))
-    plan = _place_maps(sc, layout, resolve_network(sc))
-    (grid,), xyz = plan.grids, plan.element_xyz
-    driven = xyz[:len(xyz) // len(layout.roads)]  # the first road's elements
-    heights = (0.01, 0.30, 3.66)  # the day's: tyres, a car's engine, a truck's stack
-    rng = np.random.default_rng(1)
-    points = grid.xyz[rng.choice(len(grid.xyz), sample_points, replace=False)]
-    h_r = grid.spec.height_m
-    started = time.perf_counter()
-    attenuation_matrix(driven, points, heights[0], h_r, sc.propagation.ground)
-    flat_s = (time.perf_counter() - started) / (len(points) * len(driven))
-    # a 4 m wall 8 m left of the road along the climb, and a hill of terrain beside it
-    x0, x1 = grid.xs[0], grid.xs[-1]
-    wall = np.array([[x0, 8.0, 0.0], [x1, 8.0, 0.0]])
-    wall[:, 2] = layout.centre_at(layout.roads[0], wall[:, 0])[:, 2] + 4.0
-    tx = np.linspace(min(x0, driven[:, 0].min()) - 100, max(x1, driven[:, 0].max()) + 100, 300)
-    ty = np.linspace(grid.ys[0] - 100, grid.ys[-1] + 100, 30)
-    road_z = layout.centre_at(layout.roads[0], np.clip(tx, 0, layout.length_m))[:, 2]
-    # the ground 0.2 m below the road surface (a low embankment), a 10 m hill 150 m to its left
-    tz = road_z[None, :] - 0.2 + 10.0 * np.exp(-((ty[:, None] - 150.0) / 60.0) ** 2)
-    terrain = Terrain(tx, ty, tz)
-    sources = driven.copy()
-    sources[:, 2] += heights[0]
-    receivers = points.copy()
-    receivers[:, 2] = terrain.height(points[:, 0], points[:, 1]) + h_r
-    started = time.perf_counter()
-    path_attenuation(sources[None, :, :], receivers[:, None, :], ground=sc.propagation.ground,
-                     barriers=[wall], terrain=terrain)
-    screened_s = (time.perf_counter() - started) / (len(points) * len(driven))
-    paths = len(grid.xyz) * len(driven) * len(heights)
-    print(f"precompute per path ({len(points)} grid points × {len(driven)} elements): flat "
-          f"ground {flat_s * 1e6:.2f} µs, with a wall and terrain {screened_s * 1e6:.1f} µs: "
-          f"{screened_s / flat_s:.0f} ×")
-    print(f"for the grid ({len(grid.xyz):,} points × {len(driven)} elements × {len(heights)} "
-          f"source heights = {paths / 1e6:.1f} M paths): flat {paths * flat_s:.0f} s, "
-          f"screened {paths * screened_s / 60:.0f} min")
+    text = scenario.read_text()
+    walls = WALLS.read_text() + text[text.index(GRID_MARK):]
+    path = tmp / "walls_grid.toml"
+    path.write_text(walls.replace('"../', f'"{WALLS.parent.parent.as_posix()}/'))
+    sc = load_scenario(path)
+    net = resolve_network(sc)
+    plan = _place_maps(sc, NetworkLayout.from_net(net), net)
+    (grid,) = plan.grids
+    driven = len(plan.element_xyz) // 2  # the northbound elements carry the traffic
+    energy = np.zeros((4, len(plan.element_xyz), 4, 8))
+    energy[:, :driven] = 1e9
+    heights = np.array([0.01, 0.30, 0.30, 3.66])  # tyres, a car's engine, a truck's stack
+    pick = np.random.default_rng(1).choice(len(grid.xyz), sample_points, replace=False)
+    per_point = {}
+    for name, site in (("flat", None), ("DEM and walls", plan.site)):
+        started = time.perf_counter()
+        point_levels(grid.xyz[pick], grid.spec.height_m, energy, np.full(4, 900.0),
+                     plan.element_xyz, plan.element_runs, sc.output.point_spacing_m, heights,
+                     sc.propagation, 900.0, 0.0, site)
+        per_point[name] = (time.perf_counter() - started) / sample_points
+    flat, screened = per_point["flat"], per_point["DEM and walls"]
+    print(f"the grid's attenuation per point ({sample_points} of {len(grid.xyz):,}, {driven} "
+          f"elements, 3 source heights): flat ground {flat * 1e3:.1f} ms, over the DEM with "
+          f"two walls {screened * 1e3:.1f} ms: {screened / flat:.0f} ×; for the whole grid "
+          f"{flat * len(grid.xyz):.0f} s against {screened * len(grid.xyz) / 60:.1f} min")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenario", type=Path, default=DAY)
-    parser.add_argument("--rounds", type=int, default=1)
-    parser.add_argument("--sample-points", type=int, default=20)
+    parser.add_argument("--rounds", type=int, default=1, help="0: the precompute only")
+    parser.add_argument("--sample-points", type=int, default=40)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         paths = scenarios(args.scenario, Path(tmp))
@@ -110,14 +98,17 @@ def main() -> None:
                 summary = json.loads((Path(tmp) / f"{name}{k}" / "summary.json").read_text())
                 results[name].append((wall, peak, summary.get("wall_noise_maps_s", 0.0)))
                 print(f"round {k + 1}, {name:>4}: {wall:6.1f} s, peak RSS {peak:5.0f} MiB")
-    med = {name: np.median(np.array(r), axis=0) for name, r in results.items()}
-    for name in paths:
-        print(f"{name:>4}: {med[name][0]:6.1f} s (process, median), peak RSS "
-              f"{med[name][1]:5.0f} MiB, noise maps {med[name][2]:5.1f} s")
-    print(f"the grid adds {100 * (med['grid'][0] / med['none'][0] - 1):.1f} % to the wall time "
-          f"(ratio {med['grid'][0] / med['none'][0]:.3f}, target ≤ 1.20); peak RSS ratio "
-          f"{med['grid'][1] / med['none'][1]:.3f}")
-    precompute(args.scenario, args.sample_points)
+        if args.rounds:
+            med = {name: np.median(np.array(r), axis=0) for name, r in results.items()}
+            for name in paths:
+                print(f"{name:>4}: {med[name][0]:6.1f} s (process, median), peak RSS "
+                      f"{med[name][1]:5.0f} MiB, noise maps {med[name][2]:5.1f} s")
+            ratio = med["grid"][0] / med["none"][0]
+            print(f"the grid adds {100 * (ratio - 1):.1f} % to the wall time (ratio "
+                  f"{ratio:.3f}, target ≤ 1.20), its energy path {med['grid'][2]:.1f} s "
+                  f"({100 * med['grid'][2] / med['grid'][0]:.1f} % of its run); peak RSS ratio "
+                  f"{med['grid'][1] / med['none'][1]:.3f}")
+        precompute(args.scenario, args.sample_points, Path(tmp))
 
 
 if __name__ == "__main__":
