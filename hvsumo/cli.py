@@ -1,5 +1,5 @@
 """The ``hvsumo`` command: ``run | compare | batch | profile | presets | examples |
-build-network | grades | elevate``.
+build-network | grades | elevate | export-noisemodelling``.
 
 Options follow sumolib's conventions (long dashed names, units in the name: ``--v0-kmh``).
 Bad input ends with one line on stderr naming the file, key and what was expected, exit status 2.
@@ -8,6 +8,7 @@ Bad input ends with one line on stderr naming the file, key and what was expecte
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -221,6 +222,25 @@ def _elevate(args) -> int:
     return 0
 
 
+def _export_noisemodelling(args) -> int:
+    from hvsumo.run.noisemodelling import (
+        MANIFEST_FILE,
+        SOURCES_EMISSION_FILE,
+        SOURCES_GEOM_FILE,
+        export_noisemodelling,
+    )
+
+    out = export_noisemodelling(args.run_dir, args.out)
+    manifest = json.loads((out / MANIFEST_FILE).read_text())
+    where = f"EPSG:{manifest['srid']}" if manifest["srid"] else (
+        "the network's projection (no EPSG code: give Import_File an inputSRID)"
+        if manifest["crs_wkt"] else "network coordinates (give Import_File an inputSRID)")
+    print(f"{manifest['sources']} point sources, {len(manifest['periods'])} periods "
+          f"({manifest['rows']} emission rows) in {where}; wrote {out / SOURCES_GEOM_FILE}, "
+          f"{out / SOURCES_EMISSION_FILE}, {out / MANIFEST_FILE}")
+    return 0
+
+
 def add_batch_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The options of ``hvsumo batch``."""
     parser.add_argument("study", help="study TOML (see hvsumo.studies.study; e.g. "
@@ -324,6 +344,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="first add shape points so that none is farther than this from the "
                         "next [m] (e.g. 10 with a DEM; default: the net's shape points)")
     p.set_defaults(func=_elevate)
+
+    p = sub.add_parser("export-noisemodelling",
+                       help="a run's emission as NoiseModelling's point-source tables "
+                            "(SOURCES_GEOM.geojson, SOURCES_EMISSION.csv)")
+    p.add_argument("run_dir", metavar="RUN_DIR",
+                   help="the output folder of a run (with element_emission.parquet)")
+    p.add_argument("--out", required=True, help="a new or empty folder for the tables")
+    p.set_defaults(func=_export_noisemodelling)
     return parser
 
 

@@ -134,6 +134,30 @@ def _pyproj_crs(proj: str, source: str):
     return CRS.from_epsg(epsg) if epsg else crs
 
 
+def network_projection(net_file: str | Path):
+    """The CRS layers of a network's points are written in, and what to subtract from network
+    coordinates to get there.
+
+    Returns
+    -------
+    crs : pyproj.CRS or None
+        The network's projection (:func:`network_crs`), by its EPSG code where pyproj identifies
+        one; None when the network has none.
+    offset : tuple of float
+        netOffset (x, y) [m] (projected = network − offset); (0, 0) without a projection (the
+        layers are then in network coordinates).
+
+    Raises
+    ------
+    InputError
+        As :func:`network_crs`, or for a projection pyproj does not understand.
+    """
+    proj, offset = network_crs(net_file)
+    if proj is None:
+        return None, (0.0, 0.0)
+    return _pyproj_crs(proj, str(net_file)), offset
+
+
 def _point_source_xyz(point_source_map: pd.DataFrame, layout) -> np.ndarray:
     """(n, 3) network coordinates [m] of the map's rows: the centre line of each row's direction
     at its source_m (rows without a ``direction`` column are on "north")."""
@@ -220,11 +244,7 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
         be read or whose projection pyproj does not understand.
     """
     path = Path(path)
-    proj, offset = network_crs(net_file)
-    if proj is None:
-        crs, offset = None, (0.0, 0.0)
-    else:
-        crs = _pyproj_crs(proj, str(net_file))
+    crs, offset = network_projection(net_file)
     layers = []
     if receivers is not None:
         require_columns(receivers, RECEIVER_XYZ, "receivers")

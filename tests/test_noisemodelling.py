@@ -1,0 +1,194 @@
+"""Tests of hvsumo.run.noisemodelling: a run's emission as NoiseModelling's SOURCES_GEOM and
+SOURCES_EMISSION.
+
+The synthetic tables here follow element_emission.parquet's contract (one row per period,
+element and part; octave sound powers per part); expected values are that input's own: the
+NoiseModelling tables must carry every part's spectrum unchanged, so the A-weighted energy per
+element and period (A-weighting of IEC 61672-1 at the octave centres, hvsumo.octaves) is the
+input's. Table and column names, the Z convention (height above the ground, NoiseModelling adds
+its DEM) and the GeoJSON ``crs`` member are NoiseModelling 6.0.1's (Docs/Input_source.rst,
+Docs/Tutorial_Noise_Map_From_Point_Source.rst; see the module's docstring). SUMO's <location>
+semantics (network = projected + netOffset) are SUMO's own.
+"""
+
+from __future__ import annotations
+
+import json
+
+import geopandas as gpd
+import numpy as np
+import pandas as pd
+import pytest
+
+from hvsumo.cli import main
+from hvsumo.decibel import energetic_sum
+from hvsumo.errors import InputError
+from hvsumo.files import write_table
+from hvsumo.octaves import octave_a_weighted_total
+from hvsumo.run.noisemodelling import (
+    ELEMENT_EMISSION_FILE,
+    HZ_COLUMNS,
+    LW_COLUMNS,
+    MANIFEST_FILE,
+    SOURCES_EMISSION_FILE,
+    SOURCES_GEOM_FILE,
+    noisemodelling_tables,
+    period_names,
+    write_noisemodelling,
+)
+
+UTM56S = "+proj=utm +zone=56 +south +ellps=GRS80 +units=m +no_defs"
+OFFSET = (-300000.0, 6190000.0)
+HEIGHTS = {"rolling": 0.01, "engine": 0.75}
+
+
+def element_emission(periods=(0.0, 900.0), period_s=900.0) -> pd.DataFrame:
+    """Three lane elements (two on one lane) × two parts × *periods*, with distinct spectra."""
+    rng = np.random.default_rng(7)
+    elements = pd.DataFrame({"edge": ["a", "a", "b"], "lane_id": ["a_0", "a_0", "b_0"],
+                             "pos_m": [0.0, 10.0, 0.0], "length_m": [10.0, 10.0, 7.5],
+                             "x_m": [5.0, 15.0, 3.75], "y_m": [0.0, 0.0, 20.0],
+                             "z_m": [100.0, 100.6, 101.0]})
+    rows = []
+    for start in periods:
+        for _, e in elements.iterrows():
+            for part, height in HEIGHTS.items():
+                rows.append({"period_start_s": start, "period_s": period_s, **e.to_dict(),
+                             "part": part, "source_height_m": height,
+                             **dict(zip(LW_COLUMNS, 70 + 20 * rng.random(8), strict=True))})
+    return pd.DataFrame(rows)
+
+
+def location_net(tmp_path, proj="!", offset=(0.0, 0.0)):
+    """A .net.xml holding only its <location> (all hvsumo.run.gis.network_crs reads)."""
+    path = tmp_path / "n.net.xml"
+    path.write_text(f'<net><location netOffset="{offset[0]:.2f},{offset[1]:.2f}" '
+                    f'projParameter="{proj}"/></net>\n')
+    return path
+
+
+def read_tables(out):
+    geom = gpd.read_file(out / SOURCES_GEOM_FILE, engine="pyogrio")
+    levels = pd.read_csv(out / SOURCES_EMISSION_FILE, dtype={"PERIOD": str})
+    return geom, levels
+
+
+def test_tables_keep_every_spectrum_and_the_a_weighted_energy(tmp_path):
+    emission = element_emission()
+    out = write_noisemodelling(emission, tmp_path / "nm", location_net(tmp_path))
+    geom, levels = read_tables(out)
+    # NoiseModelling's columns, in its documented order (Docs/Input_source.rst)
+    assert list(levels.columns) == ["IDSOURCE", "PERIOD", *HZ_COLUMNS]
+    assert HZ_COLUMNS == ("HZ63", "HZ125", "HZ250", "HZ500", "HZ1000", "HZ2000", "HZ4000",
+                          "HZ8000")
+    assert sorted(set(levels.PERIOD)) == ["0", "900"]
+    # one source per element and part; PK 1..n, every IDSOURCE one of them
+    assert len(geom) == 3 * 2 and sorted(geom.PK) == list(range(1, 7))
+    assert set(levels.IDSOURCE) == set(geom.PK)
+    assert not levels.duplicated(["IDSOURCE", "PERIOD"]).any()
+    assert len(levels) == len(emission)
+    # each row's spectrum unchanged, found back through the element key, part and period
+    joined = levels.merge(geom.drop(columns="geometry"), left_on="IDSOURCE", right_on="PK")
+    joined["period_start_s"] = joined.PERIOD.astype(float)
+    merged = emission.merge(joined, left_on=["period_start_s", "edge", "lane_id", "pos_m",
+                                             "part"],
+                            right_on=["period_start_s", "EDGE", "LANE_ID", "POS_M", "PART"])
+    assert len(merged) == len(emission)
+    np.testing.assert_allclose(merged[list(HZ_COLUMNS)].to_numpy(),
+                               merged[list(LW_COLUMNS)].to_numpy(), rtol=0, atol=1e-9)
+    # A-weighted energy per element and period: the input's (parts summed), to 1e-9 dB
+    lwa = octave_a_weighted_total(merged[list(HZ_COLUMNS)].to_numpy())
+    got = merged.assign(lwa=lwa).groupby(["period_start_s", "lane_id", "pos_m"]).lwa.apply(
+        lambda v: float(energetic_sum(v.to_numpy())))
+    want = emission.assign(lwa=octave_a_weighted_total(emission[list(LW_COLUMNS)].to_numpy())
+                           ).groupby(["period_start_s", "lane_id", "pos_m"]).lwa.apply(
+        lambda v: float(energetic_sum(v.to_numpy())))
+    pd.testing.assert_series_equal(got.sort_index(), want.sort_index(), rtol=0, atol=1e-9)
+
+
+def test_geometry_height_above_ground_in_network_coordinates(tmp_path):
+    emission = element_emission(periods=(0.0,))
+    out = write_noisemodelling(emission, tmp_path / "nm", location_net(tmp_path))
+    geom, _ = read_tables(out)
+    # a network without projection: network coordinates and no crs member (a GeoJSON reader
+    # then assumes WGS 84, as GDAL does here and Import_File without an inputSRID)
+    assert '"crs"' not in (out / SOURCES_GEOM_FILE).read_text()
+    assert (geom.geometry.geom_type == "Point").all() and geom.geometry.has_z.all()
+    by_part = geom.set_index(["LANE_ID", "POS_M", "PART"])
+    for _, row in emission.iterrows():
+        point = by_part.loc[(row.lane_id, row.pos_m, row.part), "geometry"]
+        # Z: the source's height above the road (NoiseModelling adds its DEM's ground there)
+        assert (point.x, point.y, point.z) == (row.x_m, row.y_m, row.source_height_m)
+        assert by_part.loc[(row.lane_id, row.pos_m, row.part), "Z_ROAD_M"] == row.z_m
+        assert by_part.loc[(row.lane_id, row.pos_m, row.part), "HEIGHT_M"] == row.source_height_m
+    manifest = json.loads((out / MANIFEST_FILE).read_text())
+    assert manifest["srid"] is None and manifest["crs_wkt"] is None
+    assert manifest["periods"] == [{"PERIOD": "0", "start_s": 0.0, "period_s": 900.0}]
+
+
+def test_geometry_in_the_network_projection(tmp_path):
+    emission = element_emission(periods=(0.0,))
+    out = write_noisemodelling(emission, tmp_path / "nm", location_net(tmp_path, UTM56S, OFFSET))
+    text = (out / SOURCES_GEOM_FILE).read_text()
+    # the crs member NoiseModelling's tutorial shows, which Import_File reads as the SRID;
+    # pyproj identifies the datum-less UTM 56 S string as EPSG:7856 (see tests/test_gis.py)
+    assert '"crs": { "type": "name", "properties": { "name": "urn:ogc:def:crs:EPSG::7856" } }' \
+        in text
+    geom, _ = read_tables(out)
+    assert geom.crs.to_epsg() == 7856
+    got = geom.set_index(["LANE_ID", "POS_M", "PART"]).geometry
+    for _, row in emission.iterrows():
+        point = got.loc[(row.lane_id, row.pos_m, row.part)]
+        # projected = network − netOffset; Z stays the height above the road
+        assert point.x == pytest.approx(row.x_m - OFFSET[0], abs=1e-9)
+        assert point.y == pytest.approx(row.y_m - OFFSET[1], abs=1e-9)
+        assert point.z == row.source_height_m
+    assert json.loads((out / MANIFEST_FILE).read_text())["srid"] == 7856
+
+
+def test_corridor_keys_and_period_names():
+    corridor = element_emission(periods=(0.0, 3600.0)).drop(
+        columns=["edge", "lane_id", "pos_m", "length_m"]).assign(direction="north",
+                                                                  source_m=5.0)
+    corridor["source_m"] = np.tile([5.0, 5.0, 15.0, 15.0, 25.0, 25.0], 2)
+    sources, levels = noisemodelling_tables(corridor)
+    assert list(sources.columns[:3]) == ["PK", "DIRECTION", "SOURCE_M"]
+    assert len(sources) == 6 and list(levels.PERIOD.unique()) == ["0", "3600"]
+    # NoiseModelling's PERIOD is text: SUMO's time of the period's start [s]
+    assert list(period_names([0.0, 3600.0, 86400.0, 0.5])) == ["0", "3600", "86400", "0.5"]
+
+
+def test_bad_tables():
+    emission = element_emission()
+    with pytest.raises(InputError, match="missing column.*LW_63Hz_dB"):
+        noisemodelling_tables(emission.drop(columns="LW_63Hz_dB"))
+    with pytest.raises(InputError, match="no element key columns"):
+        noisemodelling_tables(emission.drop(columns=["edge", "lane_id", "pos_m", "length_m"]))
+    bad = emission.copy()
+    bad.loc[3, "LW_500Hz_dB"] = -np.inf
+    with pytest.raises(InputError, match="LW_500Hz_dB: expected a finite level"):
+        noisemodelling_tables(bad)
+
+
+def test_cli_bad_input_one_line_exit_2(tmp_path, capsys):
+    run = tmp_path / "run"
+    run.mkdir()
+    assert main(["export-noisemodelling", str(run), "--out", str(tmp_path / "nm")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(run / ELEMENT_EMISSION_FILE) in err[0]
+    write_table(run / ELEMENT_EMISSION_FILE, element_emission(), {"seed": "1"})
+    (run / "summary.json").write_text(json.dumps({"network": str(location_net(tmp_path))}))
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "x.txt").write_text("")
+    assert main(["export-noisemodelling", str(run), "--out", str(full)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(full) in err[0] and "empty folder" in err[0]
+    assert sorted(p.name for p in full.iterdir()) == ["x.txt"]
+    # the export itself: the three files, the run's metadata kept, nothing else left behind
+    assert main(["export-noisemodelling", str(run), "--out", str(tmp_path / "nm")]) == 0
+    assert "6 point sources, 2 periods (12 emission rows)" in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / "nm").iterdir()) == sorted(
+        [SOURCES_GEOM_FILE, SOURCES_EMISSION_FILE, MANIFEST_FILE])
+    assert json.loads((tmp_path / "nm" / MANIFEST_FILE).read_text())["run"]["seed"] == "1"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["full", "n.net.xml", "nm", "run"]
