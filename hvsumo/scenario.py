@@ -63,7 +63,7 @@ RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", 
 RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
 PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m"}
 OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands", "geopackage",
-               "figures"}
+               "figures", "noisemodelling"}
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,8 @@ class OutputSpec:
     figures: bool = True
     #: write ``run.gpkg`` (receivers and point sources as GIS layers); None: with receivers
     geopackage: bool | None = None
+    #: write the emission as NoiseModelling's point-source tables (``noisemodelling/``)
+    noisemodelling: bool = False
 
 
 @dataclass(frozen=True)
@@ -431,6 +433,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         bands=out.get("bands", bool, default=False),
         figures=out.get("figures", bool, default=True),
         geopackage=out.get("geopackage", bool, default=None),
+        noisemodelling=out.get("noisemodelling", bool, default=False),
     )
     out.finish()
     emission = emission_spec(data.get("emission", {}), source)

@@ -30,6 +30,7 @@ from hvsumo.run.noisemodelling import (
     HZ_COLUMNS,
     LW_COLUMNS,
     MANIFEST_FILE,
+    SILENT_BAND_DB,
     SOURCES_EMISSION_FILE,
     SOURCES_GEOM_FILE,
     noisemodelling_tables,
@@ -165,9 +166,18 @@ def test_bad_tables():
     with pytest.raises(InputError, match="no element key columns"):
         noisemodelling_tables(emission.drop(columns=["edge", "lane_id", "pos_m", "length_m"]))
     bad = emission.copy()
-    bad.loc[3, "LW_500Hz_dB"] = -np.inf
-    with pytest.raises(InputError, match="LW_500Hz_dB: expected a finite level"):
+    bad.loc[3, "LW_500Hz_dB"] = np.nan
+    with pytest.raises(InputError, match="LW_500Hz_dB: expected a level"):
         noisemodelling_tables(bad)
+
+
+def test_a_band_without_energy_is_written_as_a_number():
+    # element_emission.parquet has −inf in a band without energy; NoiseModelling needs a number
+    emission = element_emission(periods=(0.0,))
+    emission.loc[0, "LW_63Hz_dB"] = -np.inf
+    _, levels = noisemodelling_tables(emission)
+    assert np.isfinite(levels[list(HZ_COLUMNS)].to_numpy()).all()
+    assert levels.HZ63.min() == SILENT_BAND_DB == -99.0
 
 
 def test_cli_bad_input_one_line_exit_2(tmp_path, capsys):
@@ -192,3 +202,126 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capsys):
         [SOURCES_GEOM_FILE, SOURCES_EMISSION_FILE, MANIFEST_FILE])
     assert json.loads((tmp_path / "nm" / MANIFEST_FILE).read_text())["run"]["seed"] == "1"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["full", "n.net.xml", "nm", "run"]
+
+
+# --- a real SUMO run ------------------------------------------------------------------------
+# A fork: a (0, 0, 0) → b (600, 0, 36) is a 6 % climb, then b → c (1200, 0, 36) and the branch
+# b → d (1000, −400, 40); its <location> is given UTM 56 S with a net offset after netconvert
+# (the projection only maps network to projected coordinates; SUMO drives the same). CNOSSOS-EU
+# is defined per octave band, so its L_WA is the A-weighted sum of its octave powers
+# (tests/test_element_emission.py) and the map's LWeq_dBA must come back from the export.
+NODES = """<nodes>
+  <node id="a" x="0" y="0" z="0"/>
+  <node id="b" x="600" y="0" z="36"/>
+  <node id="c" x="1200" y="0" z="36"/>
+  <node id="d" x="1000" y="-400" z="40"/>
+</nodes>
+"""
+EDGES = """<edges>
+  <edge id="ab" from="a" to="b" numLanes="2" speed="22.22"/>
+  <edge id="bc" from="b" to="c" numLanes="2" speed="22.22"/>
+  <edge id="bd" from="b" to="d" numLanes="1" speed="16.67"/>
+</edges>
+"""
+RUN_SCENARIO = """[scenario]
+network = "n.net.xml"
+duration_s = 150
+step_s = 0.5
+seed = 3
+[trucks.bdouble]
+preset = "b-double-9"
+[cars.car]
+[[flows]]
+vehicle = "car"
+vehs_per_hour = 900
+from = "ab"
+to = "bc"
+[[flows]]
+vehicle = "bdouble"
+vehs_per_hour = 240
+from = "ab"
+to = "bd"
+depart_speed_kmh = 60
+[emission]
+model = "cnossos"
+[output]
+period_s = 60
+figures = false
+noisemodelling = true
+"""
+
+
+@pytest.fixture(scope="module")
+def projected_run(tmp_path_factory):
+    import re
+
+    from hvsumo.run import run_scenario
+    from hvsumo.scenario import load_scenario
+    from hvsumo.sumo.network import run_netconvert
+
+    folder = tmp_path_factory.mktemp("nmrun")
+    (folder / "n.nod.xml").write_text(NODES)
+    (folder / "n.edg.xml").write_text(EDGES)
+    run_netconvert(["--node-files", "n.nod.xml", "--edge-files", "n.edg.xml", "--lefthand",
+                    "--offset.disable-normalization", "true", "-o", "n.net.xml"], cwd=folder)
+    net = folder / "n.net.xml"
+    text, n = re.subn(r'netOffset="[^"]*"', f'netOffset="{OFFSET[0]:.2f},{OFFSET[1]:.2f}"',
+                      net.read_text(), count=1)
+    text, m = re.subn(r'projParameter="[^"]*"', f'projParameter="{UTM56S}"', text, count=1)
+    assert n == m == 1
+    net.write_text(text)
+    (folder / "s.toml").write_text(RUN_SCENARIO)
+    return run_scenario(load_scenario(folder / "s.toml"), folder / "out", progress=False)
+
+
+def _a_weighted_per_element(levels, geom, bands, keys):
+    """10·lg Σ over parts and bands of 10^((L_k + A_k)/10) per (period, element) [dB(A)]."""
+    joined = levels.merge(geom.drop(columns="geometry"), left_on="IDSOURCE", right_on="PK")
+    joined["LA"] = octave_a_weighted_total(joined[list(bands)].to_numpy())
+    return joined.groupby(keys).LA.apply(lambda v: float(energetic_sum(v.to_numpy())))
+
+
+@pytest.mark.sumo
+def test_a_runs_export_keeps_the_maps_energy_per_element_and_period(projected_run, tmp_path,
+                                                                    capsys):
+    run_dir = projected_run.out_dir
+    assert projected_run.summary["outputs"]["noisemodelling"] == "noisemodelling"
+    out = run_dir / "noisemodelling"
+    geom, levels = read_tables(out)
+    source_map = pd.read_csv(run_dir / "point_source_map.csv", comment="#")
+    source_map = source_map[source_map.LWeq_dBA != 0].copy()
+    # the map's periods of [output] period_s = 60 s: PERIOD is each one's start [s]
+    assert sorted(levels.PERIOD.unique(), key=float) == \
+        [str(int(s)) for s in sorted(source_map.period_start_s.unique())]
+    assert len(source_map.period_start_s.unique()) == 3
+    levels["period_start_s"] = levels.PERIOD.astype(float)
+    # GeoJSON's numbers have 15 significant digits (GDAL): lane positions matched to 1 µm
+    geom["POS_M"] = geom.POS_M.round(6)
+    source_map["pos_m"] = source_map.pos_m.round(6)
+    keys = ["period_start_s", "EDGE", "LANE_ID", "POS_M"]
+    ours = _a_weighted_per_element(levels, geom, HZ_COLUMNS, keys)
+    theirs = source_map.set_index(["period_start_s", "edge", "lane_id", "pos_m"]).LWeq_dBA
+    assert len(ours) == len(theirs) > 100
+    ours = ours.loc[theirs.index]  # every element and period of the map, and no other
+    assert np.abs(ours.to_numpy() - theirs.to_numpy()).max() < 0.01
+    # one source per element and part, at its height above the road, in EPSG:7856 at
+    # network − netOffset
+    assert set(geom.PART) == {"rolling", "engine"} and geom.crs.to_epsg() == 7856
+    elements = pd.read_parquet(run_dir / "element_emission.parquet")
+    assert len(geom) == len(elements.drop_duplicates(["lane_id", "pos_m", "part",
+                                                      "source_height_m"]))
+    elements["pos_m"] = elements.pos_m.round(6)
+    first = elements.drop_duplicates(["lane_id", "pos_m", "part"]).set_index(
+        ["lane_id", "pos_m", "part"])
+    placed = geom.set_index(["LANE_ID", "POS_M", "PART"]).loc[first.index]
+    np.testing.assert_allclose(placed.geometry.x, first.x_m - OFFSET[0], atol=1e-6)
+    np.testing.assert_allclose(placed.geometry.y, first.y_m - OFFSET[1], atol=1e-6)
+    np.testing.assert_allclose(placed.geometry.z, first.source_height_m, atol=1e-12)
+    np.testing.assert_allclose(placed.Z_ROAD_M, first.z_m, atol=1e-9)
+    # the command writes the same tables from the run folder
+    again = tmp_path / "again"
+    assert main(["export-noisemodelling", str(run_dir), "--out", str(again)]) == 0
+    assert "in EPSG:7856" in capsys.readouterr().out
+    assert (again / SOURCES_EMISSION_FILE).read_text() == \
+        (out / SOURCES_EMISSION_FILE).read_text()
+    assert (again / SOURCES_GEOM_FILE).read_text() == (out / SOURCES_GEOM_FILE).read_text()

@@ -62,18 +62,22 @@ import pandas as pd
 
 from hvsumo.errors import InputError, describe, require_columns
 from hvsumo.octaves import OCTAVE_BANDS_HZ
+from hvsumo.run.runner import ELEMENT_EMISSION_FILE
+from hvsumo.run.sinks import ELEMENT_BAND_COLUMNS as LW_COLUMNS
 
-#: The run's input: per (period, element, part, height) the octave sound powers.
-ELEMENT_EMISSION_FILE = "element_emission.parquet"
+#: The folder a run with ``[output] noisemodelling = true`` writes the tables into.
+NOISEMODELLING_DIR = "noisemodelling"
 #: The files written, and the tables they are for in NoiseModelling.
 SOURCES_GEOM_FILE = "SOURCES_GEOM.geojson"
 SOURCES_EMISSION_FILE = "SOURCES_EMISSION.csv"
 MANIFEST_FILE = "noisemodelling.json"
 #: The NoiseModelling version whose tables these are.
 NOISEMODELLING_VERSION = "6.0.1"
-#: ``element_emission.parquet``'s band columns, and NoiseModelling's.
-LW_COLUMNS = tuple(f"LW_{f}Hz_dB" for f in OCTAVE_BANDS_HZ)
+#: NoiseModelling's band columns.
 HZ_COLUMNS = tuple(f"HZ{f}" for f in OCTAVE_BANDS_HZ)
+#: A band without energy (−inf in ``element_emission.parquet``), written as this level [dB]
+#: (10^−9.9 pW): NoiseModelling reads numbers, and it adds nothing to any other band.
+SILENT_BAND_DB = -99.0
 #: ``element_emission.parquet``'s columns that are not the element's key.
 VALUE_COLUMNS = ("period_start_s", "period_s", "x_m", "y_m", "z_m", "part", "source_height_m",
                  *LW_COLUMNS)
@@ -97,8 +101,9 @@ def noisemodelling_tables(emission: pd.DataFrame,
     emission : pandas.DataFrame
         One row per (period, element, part[, height]): :data:`VALUE_COLUMNS` (``x_m``, ``y_m``,
         ``z_m``: the element's middle at the road surface, network coordinates [m];
-        ``source_height_m`` above it [m]; ``LW_<f>Hz_dB`` [dB re 1 pW]) and the element's key
-        columns (every other column).
+        ``source_height_m`` above it [m]; ``LW_<f>Hz_dB`` [dB re 1 pW], −inf in a band without
+        energy, written as :data:`SILENT_BAND_DB`) and the element's key columns (every other
+        column).
     source : str
         The file named in errors.
 
@@ -115,7 +120,7 @@ def noisemodelling_tables(emission: pd.DataFrame,
     Raises
     ------
     InputError
-        For a missing column, a table without key columns, a level that is not finite or an
+        For a missing column, a table without key columns, a level that is NaN or +inf, or an
         element part whose position differs between periods.
     """
     require_columns(emission, VALUE_COLUMNS, source)
@@ -124,11 +129,12 @@ def noisemodelling_tables(emission: pd.DataFrame,
         raise InputError("no element key columns (expected e.g. edge, lane_id, pos_m or "
                          "source_m besides " + ", ".join(VALUE_COLUMNS) + ")", source)
     bands = emission[list(LW_COLUMNS)].to_numpy(float)
-    bad = ~np.isfinite(bands)
+    bad = np.isnan(bands) | (bands == np.inf)
     if bad.any():
         row, col = np.argwhere(bad)[0]
-        raise InputError(f"{LW_COLUMNS[col]}: expected a finite level [dB], got "
+        raise InputError(f"{LW_COLUMNS[col]}: expected a level [dB] or -inf (no energy), got "
                          f"{bands[row, col]!r} (row {row})", source)
+    bands = np.maximum(bands, SILENT_BAND_DB)
     by = [*keys, "part", "source_height_m"]
     pk = emission.groupby(by, sort=True, dropna=False).ngroup().to_numpy() + 1
     first = emission.assign(_pk=pk).drop_duplicates("_pk").sort_values("_pk")
@@ -194,7 +200,7 @@ def _check_out(out: Path) -> None:
 def write_noisemodelling(emission: pd.DataFrame, out: str | Path,
                          net_file: str | Path | None = None,
                          metadata: dict[str, str] | None = None,
-                         source: str = ELEMENT_EMISSION_FILE) -> Path:
+                         source: str = ELEMENT_EMISSION_FILE, replace: bool = False) -> Path:
     """Write NoiseModelling's ``SOURCES_GEOM`` and ``SOURCES_EMISSION`` for a run's emission.
 
     Parameters
@@ -202,7 +208,8 @@ def write_noisemodelling(emission: pd.DataFrame, out: str | Path,
     emission : pandas.DataFrame
         ``element_emission.parquet``'s table (:func:`noisemodelling_tables`).
     out : str or pathlib.Path
-        A new or empty folder; it appears whole (written beside it, then renamed) or not at all.
+        A new or empty folder (with *replace*: any folder, replaced); it appears whole (written
+        beside it, then renamed) or not at all.
     net_file : str or pathlib.Path, optional
         The run's ``.net.xml``, whose ``<location>`` gives the projection; None: network
         coordinates.
@@ -210,6 +217,8 @@ def write_noisemodelling(emission: pd.DataFrame, out: str | Path,
         The run's metadata (seed, scenario, versions), recorded in ``noisemodelling.json``.
     source : str
         The input named in errors.
+    replace : bool
+        Replace an *out* that holds files (a run writing into its own folder again).
 
     Returns
     -------
@@ -223,7 +232,8 @@ def write_noisemodelling(emission: pd.DataFrame, out: str | Path,
         For an *out* that is a file or a folder with files in it, or a bad table or net file.
     """
     out = Path(out)
-    _check_out(out)
+    if not replace:
+        _check_out(out)
     sources, levels = noisemodelling_tables(emission, source)
     layer, crs = _geometry_layer(sources, net_file)
     manifest = {
@@ -250,12 +260,16 @@ def write_noisemodelling(emission: pd.DataFrame, out: str | Path,
                           layer="SOURCES_GEOM", geometry_type="Point Z")
         levels.to_csv(tmp / SOURCES_EMISSION_FILE, index=False)
         (tmp / MANIFEST_FILE).write_text(json.dumps(manifest, indent=2) + "\n")
+        old = tmp.with_suffix(".old")
+        if replace and out.exists():
+            os.replace(out, old)
         os.replace(tmp, out)  # onto a missing or empty folder
     except OSError as err:
         raise InputError(f"cannot write the NoiseModelling tables ({describe(err)})",
                          str(out)) from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(tmp.with_suffix(".old"), ignore_errors=True)
     return out
 
 

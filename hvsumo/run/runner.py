@@ -427,7 +427,8 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
 
     import hvsumo.run.sinks  # noqa: F401  (pandas)
 
-    if _writes_geopackage(scenario.output, receivers is not None):
+    if _writes_geopackage(scenario.output, receivers is not None) or \
+            scenario.output.noisemodelling:
         import geopandas  # noqa: F401  (imported by hvsumo.run.gis where used)
     if receivers is not None:
         import hvsumo.run.cortn_estimate  # noqa: F401
@@ -530,7 +531,14 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
             figures.submit(write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
-    write_table(out / ELEMENT_EMISSION_FILE, sinks.elements.frame(), metadata)
+    elements = sinks.elements.frame()
+    write_table(out / ELEMENT_EMISSION_FILE, elements, metadata)
+    if spec.noisemodelling:
+        from hvsumo.run.noisemodelling import NOISEMODELLING_DIR, write_noisemodelling
+
+        write_noisemodelling(elements, out / NOISEMODELLING_DIR, ctx.net, metadata,
+                             replace=True)
+        summary["outputs"]["noisemodelling"] = NOISEMODELLING_DIR
     receivers = events = None
     if sinks.receivers is not None:
         from hvsumo.run.cortn_estimate import cortn_at_receivers
