@@ -36,16 +36,19 @@ GeoJSON's ``crs`` member), ``.csv`` (no geometry), ``.shp``, ``.dbf``, ``.fgb``,
   computes in metres and needs one).
 * ``SOURCES_EMISSION.csv``: ``IDSOURCE``, ``PERIOD``, ``HZ63`` … ``HZ8000``: per source and period
   the part's period-averaged sound power per octave band, as ``element_emission.parquet`` has it
-  (``LW_<f>Hz_dB``). ``PERIOD`` is the period's start in SUMO's simulation time [s] as text
-  (``"0"``, ``"3600"``, …: the periods of ``[output] period_s``), as NoiseModelling's own SUMO
-  chain names its periods by SUMO's time step (``Dynamic/Ind_Vehicles_2_Noisy_Vehicles.groovy``).
+  (``LW_<f>Hz_dB``; a band without energy, −inf there, as :data:`SILENT_BAND_DB`).
+  ``PERIOD`` is the period's start in SUMO's simulation time [s] as text (``"0"``, ``"3600"``,
+  …: the periods of ``[output] period_s``), as NoiseModelling's own SUMO chain names its
+  periods by SUMO's time step (``Dynamic/Ind_Vehicles_2_Noisy_Vehicles.groovy``).
   Plain CSV (a header line, no comment lines: ``Import_File`` reads every line).
 * ``noisemodelling.json``: what the two files are (the version followed, the SRID or WKT, the
   Z convention, each ``PERIOD``'s start and length) and the run's metadata.
 
-The A-weighted energy is kept: per element and period, Σ over its parts and bands of
-10^((HZ_f + A_f)/10) is the element's L_WA of the point-source map (``LWeq_dBA`` of
-``point_source_map.csv``), the test's check.
+The energy is kept: per element and period, 10·lg Σ over its parts and bands of
+10^((HZ_f + A_f)/10), with NoiseModelling's octave A-weighting (the same as
+:func:`hvsumo.octaves.octave_a_weighting`), is the element's ``LWeq_dBA`` in
+``point_source_map.csv`` where the emission model is per octave band (CNOSSOS-EU); the paper's
+third-octave model is within its octave weighting of it (:mod:`hvsumo.element_emission`).
 """
 
 from __future__ import annotations
