@@ -81,6 +81,8 @@ SCENARIO_CASES = {
                             "output.trace: expected a file name ending in .parquet or .csv"),
     "point spacing zero": (GOOD + "[output]\npoint_spacing_m = 0\n",
                            "output.point_spacing_m: expected in [0.5, 1000] m"),
+    "noisemodelling not a boolean": (GOOD + '[output]\nnoisemodelling = "yes"\n',
+                                     "output.noisemodelling: expected"),
     # issue 10.1: a typo'd key is reported as the typo, not as the key it misses
     "typo of a required scenario key": (_edit("duration_s = 60", "durration_s = 60"),
                                         "scenario.durration_s: unknown key "
