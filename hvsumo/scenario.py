@@ -16,9 +16,16 @@ from hvsumo import bundled
 from hvsumo.dynamics import TruckSpec
 from hvsumo.emission import EmissionSpec, emission_models
 from hvsumo.emission.cnossos import COEFFICIENT_SETS
+from hvsumo.emission.heights import MAX_SOURCE_HEIGHT_M, source_heights
 from hvsumo.errors import InputError, near_match
 from hvsumo.fleet import PRESETS, preset
-from hvsumo.sumo_inputs import SUMO_VCLASSES, SumoConfig, TruckSelection, read_sumocfg
+from hvsumo.sumo_inputs import (
+    SILENT_VCLASSES,
+    SUMO_VCLASSES,
+    SumoConfig,
+    TruckSelection,
+    read_sumocfg,
+)
 
 #: Bundled scenarios, and the paper's case run by default (in a source checkout or a wheel:
 #: :mod:`hvsumo.bundled`).
@@ -58,9 +65,14 @@ FLOW_KEYS = {"vehicle", "number", "vehs_per_hour", "poisson", "begin_s", "end_s"
              "depart_speed_kmh", "depart_lane", "direction", "from", "to", "edges"}
 #: SUMO's step length where a .sumocfg sets none [s].
 SUMO_DEFAULT_STEP_S = 1.0
-EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction"}
+EMISSION_KEYS = {"model", "coefficients", "temperature_c", "gradient_correction",
+                 "source_heights"}
+#: The keys of a vClass's table in ``[emission.source_heights]``.
+SOURCE_HEIGHT_KEYS = {"rolling_m", "engine_m"}
 RECEIVER_KEYS = {"name", "chainage_m", "offset_m", "height_m", "facade", "x_m", "y_m", "z_m"}
 RECEIVER_LINE_KEYS = {"name", "chainage_m", "offsets_m", "height_m", "facade"}
+RECEIVER_GRID_KEYS = {"name", "spacing_m", "height_m", "bbox_m", "buffer_m", "edges",
+                      "allow_large"}
 PROPAGATION_KEYS = {"ground_factor", "temperature_c", "humidity_pct", "cutoff_m"}
 OUTPUT_KEYS = {"trace", "point_sources", "point_spacing_m", "period_s", "bands", "geopackage",
                "figures", "noisemodelling"}
@@ -144,6 +156,23 @@ class Receiver:
 
 
 @dataclass(frozen=True)
+class ReceiverGrid:
+    """A ``[[receiver_grids]]`` table: points every ``spacing_m`` [m] in x and y, ``height_m``
+    [m] above the nearest road surface, over ``bbox_m`` = (xmin, ymin, xmax, ymax) in network
+    coordinates [m], or within ``buffer_m`` [m] (plan distance) of the roads (of ``edges`` only,
+    where given); ``allow_large``: more points than the limit
+    (:data:`hvsumo.run.noise_maps.MAX_GRID_POINTS`)."""
+
+    name: str
+    spacing_m: float
+    height_m: float = 4.0
+    bbox_m: tuple[float, float, float, float] | None = None
+    buffer_m: float | None = None
+    edges: tuple[str, ...] = ()
+    allow_large: bool = False
+
+
+@dataclass(frozen=True)
 class PropagationSpec:
     """ISO 9613-2 settings: ground factor G (one value, or source, middle and receiver regions)
     [0..1], air temperature [°C] and relative humidity [%]; on a network that is not one road,
@@ -191,6 +220,7 @@ class Scenario:
     emission: EmissionSpec = EmissionSpec()
     receivers: tuple[Receiver, ...] = ()
     propagation: PropagationSpec = PropagationSpec()
+    receiver_grids: tuple[ReceiverGrid, ...] = ()
     text: str = field(repr=False, default="")
     #: the user's SUMO scenario: its .sumocfg (None: ``network`` or ``profile``), its route and
     #: additional files (from the .sumocfg, or ``routes`` and ``additional``), and the SUMO time
@@ -311,7 +341,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         raise InputError(f"TOML syntax error: {err}", source) from None
     root = TomlTable(data, "", source)
     root.finish({"scenario", "trucks", "cars", "flows", "output", "emission", "receivers",
-                 "receiver_lines", "propagation"})
+                 "receiver_lines", "propagation", "receiver_grids"})
     base = path.parent
 
     sc = TomlTable(data.get("scenario", {}), "scenario", source, SCENARIO_KEYS)
@@ -450,7 +480,11 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                             check=lambda v: 10 <= v <= 100, expect="in [10, 100] %"),
         cutoff_m=pr.get("cutoff_m", float, default=1000.0, check=lambda v: 0 < v <= 100_000,
                         expect="a distance in (0, 100000] m"))
+    grids = _receiver_grids(data.get("receiver_grids", []), source)
+    if grids:
+        _check_slices(output.period_s, start_clock, source)
     return Scenario(sumocfg=cfg, routes=routes, additional=additional, begin_s=begin,
+                    receiver_grids=grids,
                     selections=selections,
                     path=path, name=name, duration_s=duration, step_s=step, seed=seed,
                     step_method=step_method,
@@ -479,7 +513,28 @@ def emission_spec(table: dict, source: str) -> EmissionSpec:
                              check=lambda v: -30 <= v <= 50, expect="an air temperature in "
                              "[-30, 50] °C"),
         gradient_correction=em.get("gradient_correction", bool, default=True),
+        source_heights=_source_heights(em.get("source_heights", dict, default={}), source),
     )
+
+
+def _source_heights(table: dict, source: str) -> tuple[tuple[str, float, float], ...]:
+    """``[emission.source_heights]``: per SUMO vClass, ``rolling_m`` and ``engine_m`` [m] above
+    the road (either left out keeps the vClass's default, :mod:`hvsumo.emission.heights`)."""
+    out = []
+    audible = SUMO_VCLASSES - SILENT_VCLASSES
+    for vclass, value in table.items():
+        where = f"emission.source_heights.{vclass}"
+        if vclass not in audible:
+            raise InputError(f"{where}: not a SUMO vClass hvsumo hears"
+                             f"{near_match(vclass, audible)}; expected a vClass such as "
+                             "'passenger', 'truck' or 'trailer'", source)
+        t = TomlTable(value, where, source, SOURCE_HEIGHT_KEYS)
+        rolling, engine = source_heights(vclass)
+        check = {"check": lambda v: 0 <= v <= MAX_SOURCE_HEIGHT_M,
+                 "expect": f"a height in [0, {MAX_SOURCE_HEIGHT_M:g}] m above the road"}
+        out.append((vclass, t.get("rolling_m", float, default=rolling, **check),
+                    t.get("engine_m", float, default=engine, **check)))
+    return tuple(out)
 
 
 def _flow(data: dict, index: int, source: str, start: float, duration: float,
@@ -599,6 +654,58 @@ def _is_ground(value) -> bool:
     values = value if isinstance(value, list) else [value]
     return len(values) in (1, 3) and all(_is_number(g) and 0 <= g <= 1 for g in values) and (
         not isinstance(value, list) or len(values) == 3)
+
+
+def _receiver_grids(tables, source: str) -> tuple[ReceiverGrid, ...]:
+    """The ``[[receiver_grids]]`` tables (:class:`ReceiverGrid`), validated; unique names."""
+    if not isinstance(tables, list):
+        raise InputError("receiver_grids: expected [[receiver_grids]] tables", source)
+    out = []
+    for i, table in enumerate(tables):
+        g = TomlTable(table, f"receiver_grids[{i}]", source, RECEIVER_GRID_KEYS)
+        name = g.get("name", str, check=lambda v: bool(v) and v.isidentifier(),
+                     expect="a name of letters, digits and _")
+        spacing = g.get("spacing_m", float, check=lambda v: v > 0, expect="a spacing > 0 m")
+        height = g.get("height_m", float, default=4.0, check=lambda v: 0 < v <= 100,
+                       expect="a height in (0, 100] m")
+        if ("bbox_m" in table) == ("buffer_m" in table):
+            raise g._err("bbox_m", "expected exactly one of bbox_m = [xmin, ymin, xmax, ymax] "
+                         "or buffer_m (around the roads)")
+        bbox = buffer = None
+        if "bbox_m" in table:
+            bbox = g.get("bbox_m", list, check=lambda v: len(v) == 4 and all(
+                _is_number(x) and math.isfinite(x) for x in v),
+                expect="[xmin, ymin, xmax, ymax] in network coordinates [m]")
+            bbox = tuple(float(x) for x in bbox)
+            if not (bbox[0] < bbox[2] and bbox[1] < bbox[3]):
+                raise g._err("bbox_m", f"{list(bbox)} is empty or inverted; expected xmin < "
+                             "xmax and ymin < ymax")
+            if "edges" in table:
+                raise g._err("edges", "is given with bbox_m; expected edges with buffer_m")
+        else:
+            buffer = g.get("buffer_m", float, check=lambda v: v > 0,
+                           expect="a distance > 0 m around the roads")
+        edges = g.get("edges", list, default=[], check=lambda v: all(
+            isinstance(e, str) and e for e in v), expect="a list of edge ids")
+        out.append(ReceiverGrid(name, spacing, height, bbox, buffer, tuple(edges),
+                                g.get("allow_large", bool, default=False)))
+        g.finish()
+    names = [g.name for g in out]
+    duplicate = next((n for n in names if names.count(n) > 1), None)
+    if duplicate:
+        raise InputError(f"receiver_grids: the name '{duplicate}' is used twice; expected "
+                         "unique names", source)
+    return tuple(out)
+
+
+def _check_slices(period_s: float, start_clock_s: float, source: str) -> None:
+    """With receiver grids the map's periods are cut from the slices of ``[output] period_s``
+    (:func:`hvsumo.noise_map.map_periods`): each must lie within one clock hour."""
+    if abs(3600.0 / period_s - round(3600.0 / period_s)) > 1e-9 or \
+            abs(start_clock_s / period_s - round(start_clock_s / period_s)) > 1e-9:
+        raise InputError(f"output.period_s: {period_s:g} s with receiver_grids; expected a "
+                         "divisor of 3600 s (e.g. 900, 3600) on whose multiples the start "
+                         "time falls, so that each slice lies within one clock hour", source)
 
 
 def _receivers(tables, lines, source: str) -> tuple[Receiver, ...]:

@@ -304,19 +304,20 @@ def test_a_runs_export_keeps_the_maps_energy_per_element_and_period(projected_ru
     assert len(ours) == len(theirs) > 100
     ours = ours.loc[theirs.index]  # every element and period of the map, and no other
     assert np.abs(ours.to_numpy() - theirs.to_numpy()).max() < 0.01
-    # one source per element and part, at its height above the road, in EPSG:7856 at
-    # network − netOffset
+    # one source per element, part and source height (the cars' and the B-doubles' engines
+    # at their own heights), at its height above the road, in EPSG:7856 at network − netOffset
     assert set(geom.PART) == {"rolling", "engine"} and geom.crs.to_epsg() == 7856
     elements = pd.read_parquet(run_dir / "element_emission.parquet")
-    assert len(geom) == len(elements.drop_duplicates(["lane_id", "pos_m", "part",
-                                                      "source_height_m"]))
     elements["pos_m"] = elements.pos_m.round(6)
-    first = elements.drop_duplicates(["lane_id", "pos_m", "part"]).set_index(
-        ["lane_id", "pos_m", "part"])
-    placed = geom.set_index(["LANE_ID", "POS_M", "PART"]).loc[first.index]
+    key = ["lane_id", "pos_m", "part", "source_height_m"]
+    assert len(geom) == len(elements.drop_duplicates(key))
+    assert geom.groupby("PART").HEIGHT_M.nunique().to_dict() == \
+        elements.groupby("part").source_height_m.nunique().to_dict()
+    first = elements.drop_duplicates(key).set_index(key)
+    placed = geom.set_index(["LANE_ID", "POS_M", "PART", "HEIGHT_M"]).loc[first.index]
     np.testing.assert_allclose(placed.geometry.x, first.x_m - OFFSET[0], atol=1e-6)
     np.testing.assert_allclose(placed.geometry.y, first.y_m - OFFSET[1], atol=1e-6)
-    np.testing.assert_allclose(placed.geometry.z, first.source_height_m, atol=1e-12)
+    np.testing.assert_allclose(placed.geometry.z, first.index.get_level_values(3), atol=1e-12)
     np.testing.assert_allclose(placed.Z_ROAD_M, first.z_m, atol=1e-9)
     # the command writes the same tables from the run folder
     again = tmp_path / "again"
