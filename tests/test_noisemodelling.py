@@ -326,3 +326,16 @@ def test_a_runs_export_keeps_the_maps_energy_per_element_and_period(projected_ru
     assert (again / SOURCES_EMISSION_FILE).read_text() == \
         (out / SOURCES_EMISSION_FILE).read_text()
     assert (again / SOURCES_GEOM_FILE).read_text() == (out / SOURCES_GEOM_FILE).read_text()
+
+
+def test_a_run_writing_into_its_folder_again_replaces_the_tables(tmp_path):
+    # [output] noisemodelling = true in a run folder used before: replaced whole, nothing left
+    net = location_net(tmp_path)
+    write_noisemodelling(element_emission(periods=(0.0, 900.0)), tmp_path / "nm", net)
+    (tmp_path / "nm" / "stale.txt").write_text("")
+    write_noisemodelling(element_emission(periods=(0.0,)), tmp_path / "nm", net, replace=True)
+    _, levels = read_tables(tmp_path / "nm")
+    assert list(levels.PERIOD.unique()) == ["0"]
+    assert sorted(p.name for p in (tmp_path / "nm").iterdir()) == sorted(
+        [SOURCES_GEOM_FILE, SOURCES_EMISSION_FILE, MANIFEST_FILE])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["n.net.xml", "nm"]
