@@ -16,14 +16,18 @@ class VehicleStats:
     ----------
     spacing_m : float
         Point-source spacing [m]: each engine-dominated source counts for this length of road.
+    ballistic : bool
+        SUMO's position update is ballistic (x += (v₀ + v)/2·Δt), not Euler (x += v·Δt): the
+        metres driven in a step then take the speed before it too.
     """
 
     _FLOAT = ("first_s", "last_s", "min_speed", "speed_sum", "samples", "energy_sum",
               "sources", "engine_m", "max_LWA", "stalled", "engine_brake_kj",
-              "service_brake_kj", "route_m", "full_throttle_m")
+              "service_brake_kj", "route_m", "full_throttle_m", "last_speed")
 
-    def __init__(self, spacing_m: float):
+    def __init__(self, spacing_m: float, ballistic: bool = False):
         self.spacing_m = spacing_m
+        self.ballistic = ballistic
         self._id: list[str] = []
         self._type: list[str] = []
         self._controlled: list[bool] = []
@@ -74,11 +78,11 @@ class VehicleStats:
         engine_brake_kj, service_brake_kj : float or numpy.ndarray
             The energy the engine and service brakes took in the step [kJ].
         step_s : float
-            Step length Δt [s]: each row after a vehicle's first adds v·Δt [m] to its route
-            (SUMO's Euler update x += v·Δt, with v the speed after the step; its first row is
-            where it was inserted, not yet moved), and to its metres at full throttle where
-            *full_throttle*. (With ``step_method = "ballistic"`` SUMO moves (v₀ + v)/2·Δt: the
-            sum then weighs each step's end speed.)
+            Step length Δt [s]: each row after a vehicle's first adds the metres SUMO moved it
+            in that step to its route, and to its metres at full throttle where
+            *full_throttle*: v·Δt (SUMO's Euler update, v the speed after the step), or
+            (v₀ + v)/2·Δt with *ballistic* (v₀ its speed at its row before, also across
+            calls). Its first row is where it was inserted, not yet moved.
         full_throttle : bool or numpy.ndarray of bool
             Per row: the truck was at full throttle (the controller's log).
         """
@@ -96,10 +100,27 @@ class VehicleStats:
         reduce_into(a["stalled"], s, np.asarray(stalled, float), np.maximum)
         reduce_into(a["engine_brake_kj"], s, engine_brake_kj)
         reduce_into(a["service_brake_kj"], s, service_brake_kj)
-        metres = np.asarray(speed, float) * step_s
+        speed = np.asarray(speed, float)
+        metres = (self._mean_speeds(s, t, speed) if self.ballistic else speed) * step_s
         metres[first] = 0.0  # inserted there: not yet moved
         reduce_into(a["route_m"], s, metres)
         reduce_into(a["full_throttle_m"], s, np.where(full_throttle, metres, 0.0))
+
+    def _mean_speeds(self, s: np.ndarray, t: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """(v₀ + v)/2 of each row: v₀ the speed at the vehicle's row before (in time), from the
+        rows before this call where it is its first row here; keeps each vehicle's last."""
+        order = np.lexsort((t, s))  # by vehicle, then time
+        v = speed[order]
+        before = np.empty_like(v)
+        before[1:] = v[:-1]
+        starts = np.ones(len(order), bool)
+        starts[1:] = s[order][1:] != s[order][:-1]
+        before[starts] = self._a["last_speed"][s[order][starts]]
+        ends = np.roll(starts, -1)
+        self._a["last_speed"][s[order][ends]] = v[ends]
+        mean = np.empty_like(speed)
+        mean[order] = 0.5 * (before + v)
+        return mean
 
     def add_sources(self, vehicle, total_dBA, engine_dominated, length_m=None) -> None:
         """Point-source crossings of vehicles seen in :meth:`add_step`: each one's vehicle

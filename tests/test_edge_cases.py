@@ -8,6 +8,7 @@ import pytest
 
 from hvsumo import GradeProfile, preset, speed_profile
 from hvsumo.run import run_scenario
+from hvsumo.run.routes import distance_along_route
 from hvsumo.scenario import load_scenario
 from hvsumo.trace import read_trace
 
@@ -52,11 +53,19 @@ OUSLEY = (Path(__file__).resolve().parents[1] / "networks" / "mount_ousley" / "p
 def test_step_length_and_method_give_the_same_profile(tmp_path, step, method):
     # the energy-consistent speed update makes the SUMO truck follow the analytic profile
     # (issue 3's 1.5 km/h) whatever the step and position update
-    _, trace, analytic = _run(tmp_path, OUSLEY, step, method)
+    result, trace, analytic = _run(tmp_path, OUSLEY, step, method)
     after = trace[trace.chainage_m > trace.chainage_m.iloc[0] + 50]
     expected = np.interp(after.chainage_m, analytic.chainage_m, analytic.speed_kmh)
     assert np.max(np.abs(after.speed_kmh - expected)) < 1.5
     assert after.chainage_m.max() > 4900
+    # vehicles.csv's route_m sums what SUMO's position update moved it each step (v·Δt, or
+    # (v₀ + v)/2·Δt when ballistic): the lane positions it covered (their differences along
+    # each edge; v·Δt across an edge's end, which misses (v - v₀)/2·Δt there when ballistic,
+    # a few cm over the climb's edges)
+    (truck,) = result.vehicles.itertuples()
+    covered = distance_along_route(trace.time_s.to_numpy(), trace.edge.to_numpy(),
+                                   trace.pos_m.to_numpy(), trace.speed_kmh.to_numpy() / 3.6)
+    assert truck.route_m == pytest.approx(covered[-1], abs=0.1)
 
 
 def test_grade_beyond_gradeability_stalls_without_nan(tmp_path):

@@ -227,3 +227,22 @@ def test_vehicle_stats_count_the_metres_driven_and_at_full_throttle():
     frame = stats.frame()
     np.testing.assert_allclose(frame.route_m, [0.5 * (12 + 14), 0.5 * 20])
     np.testing.assert_allclose(frame.full_throttle_m, [0.5 * 14, 0.5 * 20])
+
+
+def test_ballistic_vehicle_stats_take_the_speed_before_each_step_too():
+    """With SUMO's ballistic update a step moves a vehicle (v₀ + v)/2·Δt: route_m sums that,
+    v₀ its speed at its row before, also when that row came in an earlier chunk."""
+    from hvsumo.vehicle_stats import VehicleStats
+
+    stats = VehicleStats(10.0, ballistic=True)
+    common = dict(vehicle_type=np.array(["truck"] * 3), controlled=np.ones(3, bool),
+                  stalled=np.zeros(3, bool), direction=np.array(["north"] * 3), step_s=0.5)
+    # vehicle 0 at 10, 12 m/s and vehicle 1 at 20 m/s; then a chunk with 14, 20 and 22 m/s
+    stats.add_step(np.array([0, 1, 0]), np.array([1, 1, 2.0]), np.array(["a", "b", "a"]),
+                   speed=np.array([10.0, 20.0, 12.0]), full_throttle=True, **common)
+    stats.add_step(np.array([1, 0, 1]), np.array([2, 3, 3.0]), np.array(["b", "a", "b"]),
+                   speed=np.array([20.0, 14.0, 22.0]), full_throttle=True, **common)
+    frame = stats.frame()
+    np.testing.assert_allclose(frame.route_m, [0.5 * (11 + 13), 0.5 * (20 + 21)])
+    np.testing.assert_allclose(frame.full_throttle_m, frame.route_m)
+

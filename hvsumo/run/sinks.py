@@ -255,8 +255,9 @@ class VehicleStatsSink:
     """Per vehicle, its statistics (:class:`~hvsumo.vehicle_stats.VehicleStats`): times, speeds,
     brakes' energy, and its point sources' levels."""
 
-    def __init__(self, layout: NetworkLayout, spacing_m: float, step_s: float):
-        self.stats = VehicleStats(spacing_m)
+    def __init__(self, layout: NetworkLayout, spacing_m: float, step_s: float,
+                 ballistic: bool = False):
+        self.stats = VehicleStats(spacing_m, ballistic)
         self.road_names = np.array(layout.roads, dtype=object)
         self.step_s = step_s
 
