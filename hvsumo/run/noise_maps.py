@@ -427,16 +427,6 @@ def raster(grid: PlacedGrid, values: np.ndarray) -> np.ndarray:
     return image[::-1]
 
 
-def crs_and_offset(net_file: Path):
-    """(pyproj CRS or None, the offset to subtract from network coordinates)."""
-    from hvsumo.run.gis import _pyproj_crs, network_crs
-
-    proj, offset = network_crs(net_file)
-    if proj is None:
-        return None, (0.0, 0.0)
-    return _pyproj_crs(proj, str(net_file)), offset
-
-
 def _transform(grid: PlacedGrid, offset):
     from rasterio.transform import from_origin
 
@@ -491,7 +481,9 @@ def write_noise_maps(out: Path, grids: list[PlacedGrid], levels: list[dict[str, 
                      net_file: Path, metadata: dict[str, str]) -> list[str]:
     """The GeoTIFFs of every grid, metric and clock hour in ``noise_maps/`` (module notes);
     returns their names (relative to *out*)."""
-    crs, offset = crs_and_offset(net_file)
+    from hvsumo.run.gis import network_projection
+
+    crs, offset = network_projection(net_file)
     tags = {"coordinates": "the network's CRS (network - netOffset)" if crs is not None
             else "SUMO network coordinates, no projection",
             "units": "dB(A)", **{f"hvsumo_{k}": v for k, v in metadata.items()
