@@ -10,8 +10,9 @@ alternative ground method change it by the correction ΔA = A_path − A_flat, w
 factor 10^(−ΔA/10) linearly in between:
 
 * the samples are spaced by the angle under which a receiver sees the road: a step of at most
-  ``angle_step`` × the plan distance to the receiver (at least one point, at most
-  ``max_step_points``), and every run of points (a lane) has both its ends sampled;
+  ``angle_step`` × the plan distance to the receiver (at least 1 m, at most ``max_step_m``;
+  every point where the points lie farther apart), and every run of points (a lane) has both
+  its ends sampled;
 * an interval whose two ends' ΔA differ by more than ``refine_db`` in any band (and source
   height) is halved, again and again, down to neighbouring points: the shadow edges of a
   barrier's ends and of the terrain are found to the point.
@@ -33,18 +34,20 @@ from hvsumo.propagation import attenuation_matrix, path_attenuation
 
 #: Default sample spacing as a fraction of the plan distance to the receiver [rad]: ~2.9°.
 ANGLE_STEP = 0.05
-#: Default largest sample spacing [points].
-MAX_STEP_POINTS = 64
+#: Default largest sample spacing [m].
+MAX_STEP_M = 64.0
 #: Default largest ΔA difference between two neighbouring samples [dB] before refining.
 REFINE_DB = 1.0
 
 
-def _samples(distance: np.ndarray, runs: np.ndarray, angle_step: float,
-             max_step: int) -> np.ndarray:
+def _samples(distance: np.ndarray, along: np.ndarray, runs: np.ndarray, angle_step: float,
+             max_step: float) -> np.ndarray:
     """Sorted indices of the sampled points of one receiver: a step of about
-    ``angle_step`` × distance (1 to *max_step* points), both ends of every run."""
+    ``angle_step`` × distance along the road (1 m to *max_step* m; every point where the points
+    lie farther apart), both ends of every run. *along*: each point's plan distance from the
+    previous one [m]."""
     step = np.clip(distance * angle_step, 1.0, max_step)
-    w = np.cumsum(1.0 / step)
+    w = np.cumsum(along / step)
     marks = np.flatnonzero(np.diff(np.floor(w)) > 0) + 1
     ends = np.flatnonzero(np.diff(runs) != 0)
     return np.unique(np.concatenate([[0, len(distance) - 1], marks, ends, ends + 1]))
@@ -55,7 +58,7 @@ def road_attenuation(road_xyz: ArrayLike, receiver_xyz: ArrayLike, source_height
                      ground=0.0, ground_areas=(), barriers=(), buildings=(), terrain=None,
                      ground_method: str = "general", temperature_c: float = 10.0,
                      humidity_pct: float = 70.0, angle_step: float = ANGLE_STEP,
-                     max_step_points: int = MAX_STEP_POINTS,
+                     max_step_m: float = MAX_STEP_M,
                      refine_db: float = REFINE_DB) -> np.ndarray:
     """A [dB] from point sources at each road point and source height to each receiver.
 
@@ -81,7 +84,7 @@ def road_attenuation(road_xyz: ArrayLike, receiver_xyz: ArrayLike, source_height
         each source): the source *h* above it, the receiver its *receiver_height_m*, the
         barriers' tops their heights above their own ground, and ΔA is taken against the same
         path without screens or areas.
-    angle_step, max_step_points, refine_db
+    angle_step, max_step_m, refine_db
         The sampling (module notes).
 
     Returns
@@ -126,7 +129,8 @@ def road_attenuation(road_xyz: ArrayLike, receiver_xyz: ArrayLike, source_height
             src, rec_frame[j], **common)
         delta[h, j, i] = exact - reference
 
-    samples = [_samples(distance[j], runs, angle_step, max_step_points) for j in range(n_rec)]
+    along = np.r_[0.0, np.hypot(*np.diff(road[:, :2], axis=0).T)]
+    samples = [_samples(distance[j], along, runs, angle_step, max_step_m) for j in range(n_rec)]
     evaluate(np.concatenate([np.column_stack([np.full(len(s), j), s])
                              for j, s in enumerate(samples)]))
     while True:  # halve the intervals whose ends differ by more than refine_db

@@ -525,6 +525,12 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
     grids = _receiver_grids(data.get("receiver_grids", []), source)
     if grids:
         _check_slices(output.period_s, start_clock, source)
+        if propagation.screened or propagation.terrain or areas or areas_file or \
+                propagation.ground_method != "general":
+            raise InputError("receiver_grids: the noise maps are over flat open ground only; "
+                             "expected no terrain, barriers, buildings, ground areas or "
+                             "alternative ground method with [[receiver_grids]] (the "
+                             "receivers take them)", source)
     return Scenario(sumocfg=cfg, routes=routes, additional=additional, begin_s=begin,
                     receiver_grids=grids,
                     selections=selections,

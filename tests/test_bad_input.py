@@ -175,6 +175,11 @@ SCENARIO_CASES = {
                       "propagation.ground_method: expected 'general'"),
     "missing DEM": (GOOD + '[propagation]\nterrain = "nowhere.tif"\n',
                     "propagation.terrain: DEM 'nowhere.tif' not found"),
+    "noise map with a barrier": (GOOD + '[[barriers]]\nxy_m = [[0, 10], [50, 10]]\n'
+                                 'height_m = 4\n[[receiver_grids]]\nname = "g"\nspacing_m = 10\n'
+                                 'buffer_m = 100\n',
+                                 "receiver_grids: the noise maps are over flat open ground "
+                                 "only"),
     "missing barriers file": (GOOD + '[propagation]\nbarriers_file = "walls.gpkg"\n',
                               "propagation.barriers_file: GIS file 'walls.gpkg' not found"),
     # issue 13: the descent's values

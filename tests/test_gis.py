@@ -208,6 +208,29 @@ def test_geopackage_in_the_network_projection(tmp_path, projected_net):
     assert got.geometry.x.min() > 300000  # eastings of zone 56, as the offset makes them
 
 
+def test_geopackage_barriers_and_buildings_layers(tmp_path, projected_net):
+    # issue 21: the receivers' site as two more layers, in the layers' CRS (network − offset)
+    from hvsumo.run.site import Site
+
+    layout = NetworkLayout.from_net(projected_net)
+    top = np.array([[100.0, 8.0, 14.0], [200.0, 8.0, 16.0]])
+    footprint = np.array([[120.0, 40.0], [150.0, 40.0], [150.0, 60.0], [120.0, 60.0]])
+    site = Site(barriers=(top,), barrier_ground=(np.array([10.0, 11.0]),),
+                barrier_names=("wall",), buildings=((footprint, 7.5),),
+                building_names=("house",))
+    out = write_geopackage(tmp_path / "run.gpkg", receivers_frame(), map_frame(), layout,
+                           projected_net, site=site)
+    assert [tuple(r) for r in pyogrio.list_layers(out)][2:] == [
+        ("barriers", "LineString Z"), ("buildings", "Polygon")]
+    wall, house = read(out, "barriers"), read(out, "buildings")
+    assert wall.name.tolist() == ["wall"] and wall.height_m.tolist() == [4.5]  # (4 + 5)/2
+    np.testing.assert_allclose(np.asarray(wall.geometry[0].coords),
+                               top - [OFFSET[0], OFFSET[1], 0.0], atol=1e-9)
+    assert house.height_m.tolist() == [7.5] and wall.crs == house.crs is not None
+    np.testing.assert_allclose(np.asarray(house.geometry[0].exterior.coords)[:-1],
+                               footprint - OFFSET, atol=1e-9)
+
+
 def test_geopackage_of_a_non_epsg_projection(tmp_path, net, layout):
     # a custom transverse Mercator: pyproj finds no EPSG code, so the CRS is written as WKT
     # and reads back equal to the proj string's

@@ -552,6 +552,21 @@ def test_level_against_distance_without_cortn(tmp_path, figures):
     assert len([ln for ln in ax.get_lines() if ln.get_gid()]) == 6
 
 
+def test_level_against_distance_draws_the_barriers_and_says_so(tmp_path, figures):
+    # issue 21: a barrier where it crosses a line, in the line's colour; the footnote says
+    # what the propagation modelled (the run's Site.describe())
+    note = "ISO 9613-2, terrain from dem.tif, 1 barrier"
+    plots.figure_level_against_distance(tmp_path / "d.png", receiver_lines(), note=note,
+                                        barriers=[("A", 7.0, "wall", 4.0)])
+    (ax,) = figures[0].axes
+    (bar,) = [ln for ln in ax.get_lines() if ln.get_gid() == "barrier:wall"]
+    assert bar.get_xdata()[0] == 7.0
+    assert bar.get_color() == ax.get_lines()[
+        [ln.get_gid() for ln in ax.get_lines()].index("A:LAeq_dBA")].get_color()
+    texts = [t.get_text() for t in ax.texts]
+    assert note in texts and "wall (4 m)" in texts
+
+
 def test_level_against_distance_needs_receiver_lines(tmp_path):
     off_lines = receiver_lines().assign(line=[np.nan, ""] * 9)
     with pytest.raises(InputError, match="no receiver lines") as err:

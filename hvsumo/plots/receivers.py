@@ -27,9 +27,7 @@ from hvsumo.plots.layout import (
     sort_by,
     style_axes,
 )
-from hvsumo.plots.panels import (
-    footnote,
-)
+from hvsumo.plots.panels import PROPAGATION_NOTE, footnote
 
 _SPL_STEP_LABEL = "Sound pressure level $L_{Aeq,\\mathrm{step}}$ [dB(A)]"
 _SPL_LABEL = "Sound pressure level [dB(A)]"
@@ -98,7 +96,7 @@ def _time_axis(span_s: float) -> tuple[float, str]:
 
 def figure_receiver_history(path: str | Path, levels: pd.DataFrame, events: pd.DataFrame,
                             receiver: str, title: str | None = None,
-        *, metadata: Mapping[str, str] | None = None) -> Path:
+        *, metadata: Mapping[str, str] | None = None, note: str = PROPAGATION_NOTE) -> Path:
     """A receiver's time history with the heavy-vehicle pass-bys marked.
 
     Draws the total step level L_Aeq,step at *receiver* as a black line, the heavy vehicles'
@@ -106,8 +104,8 @@ def figure_receiver_history(path: str | Path, levels: pd.DataFrame, events: pd.D
     event at (time of its maximum, L_Amax): rolling-dominated events (engine share ≤ 50 %) as
     blue circles, engine-dominated ones (> 50 %) as red triangles, events during which a loud
     engine brake worked (whatever the share) as purple crosses; the legend gives the count of
-    each. Time is in minutes for spans up to 3 h, else in hours (the x label says which). The
-    propagation assumptions (:data:`PROPAGATION_NOTE`) are stated under the axes.
+    each. Time is in minutes for spans up to 3 h, else in hours (the x label says which). What
+    the propagation models (*note*, default :data:`PROPAGATION_NOTE`) is stated under the axes.
 
     Levels at the floor (≤ 3 dB(A): no vehicle within reach) are drawn as gaps. A series of more
     than 3000 steps (a day at 0.5 s is 172 800) is decimated for speed: the minimum and maximum
@@ -198,20 +196,21 @@ def figure_receiver_history(path: str | Path, levels: pd.DataFrame, events: pd.D
                "loud engine brake")
     heading = title or f"Receiver {receiver}: step levels and heavy-vehicle pass-bys"
     style_axes(ax, xlabel, _SPL_STEP_LABEL, f"{heading}\n{summary}", legend_loc="outside")
-    footnote(ax)
+    footnote(ax, note)
     return save(fig, path, metadata)
 
 
 def figure_level_against_distance(path: str | Path, receivers: pd.DataFrame,
                                   title: str | None = None,
-        *, metadata: Mapping[str, str] | None = None) -> Path:
+        *, metadata: Mapping[str, str] | None = None, note: str = PROPAGATION_NOTE,
+        barriers=()) -> Path:
     """Level against lateral offset from the road along each receiver line.
 
     One panel: per receiver line (one colour each), L_Aeq (solid, circles), L_A10 (dash-dot,
     squares) and L_Amax (dotted, triangles) against the signed lateral offset, so both sides
     of the road show, and CoRTN's L_A10 estimate (dashed, no markers) where given. The road's
-    centre line (offset 0) is marked; receivers not on a line are left out. The propagation
-    assumptions (:data:`PROPAGATION_NOTE`) are stated under the axes.
+    centre line (offset 0) and the barriers across each line are marked; receivers not on a
+    line are left out. What the propagation models (*note*) is stated under the axes.
 
     Parameters
     ----------
@@ -225,6 +224,12 @@ def figure_level_against_distance(path: str | Path, receivers: pd.DataFrame,
         (CoRTN's L_A10 estimate) [dB(A)].
     title : str, optional
         First title line; the numbers of lines and receivers are added below.
+    note : str
+        What the propagation models, stated under the axes (default :data:`PROPAGATION_NOTE`).
+    barriers : sequence of (line, offset_m, name, height_m)
+        Barriers where they cross a receiver line (:func:`hvsumo.run.site.barriers_on_lines`):
+        each drawn as a thick vertical bar at its offset in its line's colour, named with its
+        height.
 
     Returns
     -------
@@ -265,6 +270,15 @@ def figure_level_against_distance(path: str | Path, receivers: pd.DataFrame,
                     linewidth=1.2 if marker is None else 1.6, gid=f"{line_name}:{column}")
         handles.append(Line2D([], [], color=color, linewidth=2.5))
         labels.append(f"line {line_name} ({len(group)} receivers)")
+        for line, offset, wall, height in barriers:
+            if line != line_name:
+                continue
+            ax.axvline(offset, color=color, linewidth=4, alpha=0.35, zorder=0,
+                       gid=f"barrier:{wall}")
+            ax.annotate(f"{wall} ({height:.3g} m)", (offset, 0.01 + 0.05 * i),
+                        xycoords=("data", "axes fraction"), xytext=(4, 0),
+                        textcoords="offset points", ha="left", va="bottom",
+                        fontsize="x-small", color=color)
     for column, dash, marker, text in metrics:
         if np.isfinite(df[column].to_numpy(float)).any():
             handles.append(Line2D([], [], color="0.25", linestyle=dash, marker=marker,
@@ -276,5 +290,5 @@ def figure_level_against_distance(path: str | Path, receivers: pd.DataFrame,
                _SPL_LABEL, f"{title or 'Levels against distance from the road'}\n{summary}",
                legend=False)
     outside_legend(fig, handles, labels)
-    footnote(ax)
+    footnote(ax, note)
     return save(fig, path, metadata)

@@ -52,28 +52,30 @@ def history_receivers(receivers: pd.DataFrame) -> list[str]:
 
 
 def write_receiver_histories(out: Path, scenario: Scenario, names: list[str],
-                             events: pd.DataFrame, metadata: dict[str, str]) -> list:
+                             events: pd.DataFrame, metadata: dict[str, str],
+                             note: str) -> list:
     """The time histories of the receivers *names* (``receiver_<name>.png``), their step
-    levels read from ``receiver_levels.parquet``."""
+    levels read from ``receiver_levels.parquet``; *note* what the propagation models."""
     from hvsumo import plots
 
     levels = receiver_series(out / "receiver_levels.parquet", names)
     return [plots.figure_receiver_history(
         out / f"receiver_{name}.png", levels, events, name,
-        title=f"{scenario.name}: {name}", metadata=metadata).name for name in names]
+        title=f"{scenario.name}: {name}", metadata=metadata, note=note).name
+        for name in names]
 
 
 def write_receiver_lines(out: Path, scenario: Scenario, receivers: pd.DataFrame,
-                         metadata: dict[str, str]) -> list:
+                         metadata: dict[str, str], note: str, barriers=()) -> list:
     """The receiver lines' level against distance (``receiver_lines.png``), CoRTN's L10
-    beside it."""
+    beside it, the *barriers* across the lines (:func:`hvsumo.run.site.barriers_on_lines`)."""
     from hvsumo import plots
 
     cortn = "cortn_LA10_18h_dBA" if receivers.cortn_LA10_18h_dBA.notna().all() \
         else "cortn_LA10_1h_dBA"
     return [plots.figure_level_against_distance(
         out / "receiver_lines.png", receivers.assign(cortn_LA10_dBA=receivers[cortn]),
-        title=scenario.name, metadata=metadata).name]
+        title=scenario.name, metadata=metadata, note=note, barriers=barriers).name]
 
 
 def draw_figure_1(path: Path, scenario: Scenario, metadata: dict[str, str]) -> Path:

@@ -10,7 +10,9 @@
   period);
 * on a network that is not one road, instead, ``point_source_map`` — one 3-D line per row of the
   map (period, edge, lane_id, pos_m): the lane element's centre line, with every column of the
-  map (QGIS draws the emission map of the whole network from it).
+  map (QGIS draws the emission map of the whole network from it);
+* where the receivers' site has them, ``barriers`` (each barrier's top edge as a 3-D line, its
+  name and mean height above its ground) and ``buildings`` (footprints, name and height).
 
 Coordinates
 -----------
@@ -48,6 +50,9 @@ POINT_SOURCES_LAYER = "point_sources"
 POINT_SOURCE_LINES_LAYER = "point_source_map"
 #: The noise maps' contour polygons (:func:`hvsumo.run.noise_maps.contours`).
 NOISE_CONTOURS_LAYER = "noise_contours"
+#: The site's barriers (their top edges) and buildings (:class:`hvsumo.run.site.Site`).
+BARRIERS_LAYER = "barriers"
+BUILDINGS_LAYER = "buildings"
 
 #: Columns a receivers table needs: its position in network coordinates [m].
 RECEIVER_XYZ = ("x_m", "y_m", "z_m")
@@ -179,9 +184,21 @@ def _line_layer(frame: pd.DataFrame, lines: list[np.ndarray], offset: tuple[floa
     return gpd.GeoDataFrame(frame, geometry=geometry, crs=crs)
 
 
+def _polygon_layer(frame: pd.DataFrame, rings: list[np.ndarray], offset: tuple[float, float],
+                   crs):
+    """*frame* as a GeoDataFrame of polygons (*rings*: (k, 2) each, network coordinates) −
+    *offset*."""
+    import geopandas as gpd
+    import shapely
+
+    geometry = [shapely.Polygon(ring - np.asarray(offset)) for ring in rings]
+    return gpd.GeoDataFrame(frame.reset_index(drop=True), geometry=geometry, crs=crs)
+
+
 def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
                      point_source_map: pd.DataFrame, layout, net_file: str | Path,
-                     lines: list[np.ndarray] | None = None, noise_contours=None) -> Path:
+                     lines: list[np.ndarray] | None = None, noise_contours=None,
+                     site=None) -> Path:
     """Write a run's receivers and point-source map as layers of a GeoPackage.
 
     Parameters
@@ -210,6 +227,11 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
     noise_contours : geopandas.GeoDataFrame, optional
         The noise maps' contour polygons (:func:`hvsumo.run.noise_maps.contours`, already in
         the layers' CRS), written as the layer ``noise_contours``.
+    site : hvsumo.run.site.Site, optional
+        The receivers' site: its barriers as the layer ``barriers`` (each its top edge, a
+        LineString Z at the top's absolute z, with ``name`` and ``height_m``, the mean height
+        above its ground) and its buildings as ``buildings`` (footprint polygons with ``name``
+        and ``height_m``); a layer only where the site has any.
 
     Returns
     -------
@@ -243,8 +265,18 @@ def write_geopackage(path: str | Path, receivers: pd.DataFrame | None,
         layers.append((POINT_SOURCES_LAYER, _layer(point_source_map, xyz, offset, crs)))
     if noise_contours is not None:
         layers.append((NOISE_CONTOURS_LAYER, noise_contours))
-    geometry_types = {POINT_SOURCE_LINES_LAYER: "LineString Z",
-                      NOISE_CONTOURS_LAYER: "MultiPolygon"}
+    if site is not None and site.barriers:
+        frame = pd.DataFrame({"name": list(site.barrier_names), "height_m": [
+            float(np.mean(b[:, 2] - g)) for b, g in zip(site.barriers, site.barrier_ground,
+                                                        strict=True)]})
+        layers.append((BARRIERS_LAYER, _line_layer(frame, list(site.barriers), offset, crs)))
+    if site is not None and site.buildings:
+        layers.append((BUILDINGS_LAYER, _polygon_layer(
+            pd.DataFrame({"name": list(site.building_names),
+                          "height_m": [h for _, h in site.buildings]}),
+            [xy for xy, _ in site.buildings], offset, crs)))
+    geometry_types = {POINT_SOURCE_LINES_LAYER: "LineString Z", BARRIERS_LAYER: "LineString Z",
+                      NOISE_CONTOURS_LAYER: "MultiPolygon", BUILDINGS_LAYER: "Polygon"}
     with atomic_path(path) as tmp:
         tmp.unlink()  # GDAL creates the GeoPackage itself
         with warnings.catch_warnings():

@@ -329,6 +329,21 @@ def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayou
     return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
                         tuple(types.heavy_axles), scenario.start_clock_s, source,
                         source_heights=types.source_heights(scenario.emission), site=site)
+def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame:
+    """The barriers' and buildings' insertion loss at the receivers, by the energy path
+    (:func:`~hvsumo.run.insertion_loss.insertion_loss`)."""
+    from hvsumo.run.insertion_loss import insertion_loss
+
+    elements = sinks.elements
+    n = elements.emission.n_elements
+    xyz = elements.element_keys(np.arange(n))[["x_m", "y_m", "z_m"]].to_numpy(float)
+    run = np.arange(n) // elements.per_road if elements.elements is None \
+        else elements.elements.lane
+    return insertion_loss(receivers.site, ctx.scenario.propagation, receivers.sites,
+                          elements.emission, xyz, run, elements.height_m,
+                          ctx.scenario.start_clock_s, cutoff=not ctx.layout.corridor)
+
+
 def _place_grids(scenario: Scenario, layout: NetworkLayout):
     """The scenario's receiver grids placed on *layout*
     (:func:`~hvsumo.run.noise_maps.place_grids`) and the middle of every road element
@@ -632,16 +647,22 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         if layout.corridor:  # CoRTN's estimate is along a road
             receivers = receivers.merge(cortn_at_receivers(scenario, layout, profile, at.sites),
                                         on="name")
+        if at.site.screens:
+            receivers = receivers.merge(_insertion_loss(ctx, sinks, at), on="name")
         events = at.events()
         if drawing:  # drawn while the tables and the GeoPackage are written here
+            from hvsumo.run.site import barriers_on_lines
+
+            note = at.site.describe()
             names = history_receivers(receivers)
             half = -(-len(names) // FIGURE_WORKERS)  # one job per child, in order
             for group in (names[k:k + half] for k in range(0, len(names), half)):
                 if group:
                     draw(False, write_receiver_histories, out, scenario, group,
-                         events[events.receiver.isin(group)], metadata)
+                         events[events.receiver.isin(group)], metadata, note)
             if (receivers.line != "").any():
-                draw(False, write_receiver_lines, out, scenario, receivers, metadata)
+                draw(False, write_receiver_lines, out, scenario, receivers, metadata, note,
+                     barriers_on_lines(at.site, layout, at.sites))
         write_table(out / "receivers.csv", receivers, metadata)
         write_table(out / "receiver_hours.csv", at.hours(), metadata)
         write_table(out / "receiver_events.csv", events, metadata)
@@ -655,7 +676,8 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines,
-                         noise_contours=noise_contours)
+                         noise_contours=noise_contours,
+                         site=None if sinks.receivers is None else sinks.receivers.receivers.site)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
         # Figure 1's path, then the names each job drew (Figures 2-3 in sumo/)

@@ -112,6 +112,37 @@ class Site:
         return ", ".join(parts)
 
 
+def barriers_on_lines(site: Site, layout: NetworkLayout, sites) -> list[tuple]:
+    """Where each barrier crosses each receiver line (a corridor's lines, across the road at
+    their chainage): (line, offset_m, name, height_m) per crossing, the signed offset from the
+    reference line as the receivers' [m] and the barrier's height above its ground there [m]."""
+    import shapely
+
+    out = []
+    if layout.network is not None or not site.barriers:
+        return out
+    on_line = sites[sites.line.astype(str) != ""]
+    for line, group in on_line.groupby("line", sort=False):
+        chainage = float(group.chainage_m.iloc[0])
+        lo, hi = float(group.offset_m.min()) - 10.0, float(group.offset_m.max()) + 10.0
+        centre = layout.centre_at(layout.roads[0], chainage)[:2]
+        normal = layout.left_normals(chainage)
+        cut = shapely.LineString([centre + lo * normal, centre + hi * normal])
+        for name, top, ground in zip(site.barrier_names, site.barriers, site.barrier_ground,
+                                     strict=True):
+            crossing = cut.intersection(shapely.LineString(top[:, :2]))
+            for point in getattr(crossing, "geoms", [crossing]):
+                if point.is_empty or point.geom_type != "Point":
+                    continue
+                xy = np.array(point.coords[0][:2])
+                along = np.hypot(*np.diff(top[:, :2], axis=0).T)
+                s = shapely.LineString(top[:, :2]).project(shapely.Point(xy))
+                at = np.r_[0.0, np.cumsum(along)]
+                height = float(np.interp(s, at, top[:, 2]) - np.interp(s, at, ground))
+                out.append((str(line), float(np.dot(xy - centre, normal)), name, height))
+    return out
+
+
 def _count(n: int, what: str) -> str:
     return f"{n} {what}{'s' if n != 1 else ''}"
 
