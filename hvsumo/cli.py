@@ -123,6 +123,13 @@ def _compare(args) -> int:
         grade = f"{g['grade_pct']:5.1f} %" if "grade_pct" in g else \
             f"{g['grade_from_pct']:+.0f}..{g['grade_to_pct']:+.0f} %"
         print(f"    {grade}{cells}")
+    screened = [r for r in h.get("receivers", ()) if "insertion_loss_dB_plugin" in r]
+    if screened:
+        print("  the barriers' insertion loss at each receiver, plugin trucks / speed-limit "
+              "model [dB]:")
+        for r in screened:
+            print(f"    {r['name']}: {r['insertion_loss_dB_plugin']:.1f} / "
+                  f"{r['insertion_loss_dB_speed_limit']:.1f}")
     print(f"outputs in {args.out}/")
     return 0
 

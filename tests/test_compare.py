@@ -125,3 +125,24 @@ offsets_m = [20, 50]
     h = json.loads((tmp_path / "c" / "comparison.json").read_text())
     assert [r["name"] for r in h["receivers"]] == list(table.name)
     assert (tmp_path / "c" / "receivers_comparison.png").stat().st_size > 0
+
+
+def test_receiver_comparison_carries_each_run_s_insertion_loss():
+    # issue 21: a wall's insertion loss with the speed-limit model's trucks beside the plugin's
+    import pandas as pd
+
+    from hvsumo.studies.compare import RECEIVER_METRICS, receiver_comparison
+
+    def frame(loss):
+        base = {"name": ["a", "b"], "line": ["", ""], "chainage_m": [100.0, 200.0],
+                "offset_m": [20.0, 50.0], "height_m": [1.5, 1.5],
+                "cortn_LA10_1h_dBA": [70.0, 66.0], "cortn_LAeq_1h_dBA": [67.0, 63.0],
+                "insertion_loss_dB": loss}
+        return pd.DataFrame({**base, **dict.fromkeys(RECEIVER_METRICS, [60.0, 55.0])})
+
+    table = receiver_comparison(frame([8.1, 6.1]), frame([10.9, 8.7]).iloc[::-1])
+    assert table.insertion_loss_dB_plugin.tolist() == [8.1, 6.1]
+    assert table.insertion_loss_dB_speed_limit.tolist() == [10.9, 8.7]  # matched by name
+    without = receiver_comparison(*(frame([1.0, 1.0]).drop(columns="insertion_loss_dB")
+                                    for _ in range(2)))
+    assert "insertion_loss_dB_plugin" not in without

@@ -380,7 +380,10 @@ def receiver_comparison(plugin: pd.DataFrame, speed_limit: pd.DataFrame) -> pd.D
         :data:`RECEIVER_METRICS` as ``<metric>_plugin`` and ``<metric>_speed_limit``, CoRTN's
         ``cortn_LA10_1h_dBA`` and ``cortn_LAeq_1h_dBA`` (the same in both runs) and the
         differences ``LAeq_plugin_minus_speed_limit_dB`` and ``LAeq_plugin_minus_cortn_dB``
-        [dB]. On a network that is not one road (no CoRTN estimate: the receivers.csv lacks
+        [dB]; where the scenario has barriers or buildings, their insertion loss under each
+        (``insertion_loss_dB_plugin``, ``insertion_loss_dB_speed_limit`` [dB]: a wall designed
+        on the speed-limit model, judged on the physics). On a network that is not one road
+        (no CoRTN estimate: the receivers.csv lacks
         it) CoRTN's columns are empty (NaN) and the place also has x_m, y_m, z_m.
     """
     place = ["name", "line", "chainage_m", "offset_m", "height_m"]
@@ -395,6 +398,10 @@ def receiver_comparison(plugin: pd.DataFrame, speed_limit: pd.DataFrame) -> pd.D
         table[cortn] = plugin[cortn].to_numpy() if cortn in plugin.columns else np.nan
     table["LAeq_plugin_minus_speed_limit_dB"] = table.LAeq_dBA_plugin - table.LAeq_dBA_speed_limit
     table["LAeq_plugin_minus_cortn_dB"] = table.LAeq_dBA_plugin - table.cortn_LAeq_1h_dBA
+    if "insertion_loss_dB" in plugin.columns:  # the scenario's barriers and buildings
+        table["insertion_loss_dB_plugin"] = plugin.insertion_loss_dB.to_numpy()
+        table["insertion_loss_dB_speed_limit"] = speed_limit.set_index("name").loc[
+            plugin.name, "insertion_loss_dB"].to_numpy()
     return table
 
 
