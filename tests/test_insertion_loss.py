@@ -32,9 +32,15 @@ def test_insertion_loss_is_the_energy_ratio_open_to_screened():
     site = Site(barriers=(wall,), barrier_ground=(np.zeros(2),), barrier_names=("w",))
     sites = pd.DataFrame({"name": ["house"], "x_m": [25.0], "y_m": [30.0], "z_m": [1.5],
                           "height_m": [1.5]})
-    got = insertion_loss(site, PropagationSpec(ground=0.5), sites, emission, xyz,
-                         np.zeros(5, int), heights, 0.0)
     w = octave_a_weighting()
+
+    def screened(used):  # as the receivers' tables give them: (elements, heights, rec, band)
+        return np.stack([10 ** ((w - path_attenuation(xyz[used] + [0, 0, h], [25.0, 30.0, 1.5],
+                                                      ground=0.5, barriers=[wall])) / 10)
+                         for h in heights], axis=1)[:, :, None, :]
+
+    got = insertion_loss(site, PropagationSpec(ground=0.5), sites, emission, xyz,
+                         np.zeros(5, int), heights, 0.0, screened, heights)
 
     def received(**kw):
         total = 0.0

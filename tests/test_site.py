@@ -179,3 +179,47 @@ def test_a_dem_that_misses_the_receiver_stops_the_run(tmp_path, capsys):
         "(2100.0, 40.0)" in err, err
     written = [p for p in (tmp_path / "out").rglob("*") if p.is_file()]
     assert not written, written  # (SUMO's stepping process made its empty sumo/ folder)
+
+
+def test_a_dem_in_another_crs_is_resampled_into_network_coordinates(tmp_path):
+    # the bundled net with a UTM 56 S projection and a netOffset; a DEM in longitude and
+    # latitude (EPSG:4326) whose heights are linear in them: resampled onto a grid in network
+    # coordinates, the terrain at a network point is that function at the point's longitude
+    # and latitude (network − offset, then pyproj), to the bilinear sampling's error
+    import re
+
+    import pyproj
+    import rasterio
+    from affine import Affine
+
+    from hvsumo.proj_data import own_proj_data
+    from hvsumo.run.site import place_terrain
+
+    offset = (-300000.0, -6190000.0)  # projected = network − offset: (300 km E, 6190 km N)
+    text = re.sub(r"<location [^>]*/>", f'<location netOffset="{offset[0]:.2f},{offset[1]:.2f}" '
+                  'convBoundary="0.00,-9.40,5000.00,0.00" origBoundary="150.0,-34.0,151.0,-33.0" '
+                  f'projParameter="{UTM56S}"/>', NET.read_text(), count=1)
+    net = tmp_path / "p.net.xml"
+    net.write_text(text)
+    to_lonlat = pyproj.Transformer.from_crs(UTM56S, "EPSG:4326", always_xy=True)
+    lon0, lat0 = to_lonlat.transform(0.0 - offset[0], 0.0 - offset[1])
+    step = 0.0005  # ≈ 50 m
+    x0, y0 = lon0 - 0.01, lat0 + 0.01
+    n = 60
+    lon = x0 + (np.arange(n) + 0.5) * step
+    lat = y0 - (np.arange(n) + 0.5) * step
+
+    def height(lo, la):
+        return 100.0 + 2000.0 * (lo - lon0) - 3000.0 * (la - lat0)
+
+    z = height(lon[None, :], lat[:, None]).astype(np.float32)
+    path = tmp_path / "dem.tif"
+    with own_proj_data(), rasterio.open(path, "w", driver="GTiff", width=n, height=n, count=1,
+                                        dtype="float32", crs="EPSG:4326",
+                                        transform=Affine(step, 0, x0, 0, -step, y0)) as dst:
+        dst.write(z[None])
+    points = np.array([[100.0, 50.0], [400.0, -200.0], [800.0, 300.0]])
+    terrain = place_terrain(path, net, (points, points), "s.toml")
+    lo, la = to_lonlat.transform(points[:, 0] - offset[0], points[:, 1] - offset[1])
+    np.testing.assert_allclose(terrain.height(points[:, 0], points[:, 1]), height(lo, la),
+                               atol=0.01)

@@ -13,7 +13,9 @@ of the screened site from each element's middle to the receiver
 over the run, and over the NSW Road Noise Policy's day (LAeq(15h), 07–22) and night (LAeq(9h),
 22–07) where the run covers them (:func:`hvsumo.noise_map.map_periods`). A vehicle radiates from
 the middle of its element here (the point-source spacing), not from its own position as in the
-receivers' step levels; the difference cancels in the loss.
+receivers' step levels; the difference cancels in the loss. The screened factors are the
+receivers' own tables at the elements' middles; the open ones are computed for the elements
+that emitted, only.
 """
 
 from __future__ import annotations
@@ -36,8 +38,8 @@ COLUMNS = {"insertion_loss_dB": "LAeq", "insertion_loss_15h_day_dB": "LAeq_15h_d
 
 def insertion_loss(site: Site, propagation: PropagationSpec, sites: pd.DataFrame,
                    emission: ElementEmission, element_xyz: np.ndarray, element_run: np.ndarray,
-                   source_height_m: np.ndarray, start_clock_s: float,
-                   cutoff: bool = False) -> pd.DataFrame:
+                   source_height_m: np.ndarray, start_clock_s: float, screened,
+                   table_heights_m: np.ndarray, cutoff: bool = False) -> pd.DataFrame:
     """The screens' insertion loss at each receiver (module notes).
 
     Parameters
@@ -54,9 +56,15 @@ def insertion_loss(site: Site, propagation: PropagationSpec, sites: pd.DataFrame
     element_run : numpy.ndarray
         (n_elements,) the road or lane of each element (consecutive elements of one together).
     source_height_m : numpy.ndarray
-        Each emission source's height above the road [m].
+        Each emission source's height above the road [m], one of *table_heights_m*.
     start_clock_s : float
         The clock at simulation time 0 [s after midnight].
+    screened : callable
+        Element indices (k,) → the screened site's A-weighted energy factors
+        10^((A_f − A)/10) from their middles, (k, len(table_heights_m), receivers, 8): the
+        receivers' own tables (:meth:`~hvsumo.run.receivers.ReceiverPass.factors`).
+    table_heights_m : numpy.ndarray
+        The source heights of *screened*'s second axis [m].
     cutoff : bool
         Hear only the elements within ``propagation.cutoff_m`` (a network that is not one
         road, as its receivers).
@@ -66,28 +74,30 @@ def insertion_loss(site: Site, propagation: PropagationSpec, sites: pd.DataFrame
     pandas.DataFrame
         ``name`` and :data:`COLUMNS` [dB] (NaN for a period the run does not cover whole).
     """
-    energy, covered = emission.energy, emission.covered_s
+    covered = emission.covered_s
+    used = np.flatnonzero(emission.energy.sum(axis=(0, 2, 3)) > 0)  # the elements that emitted
+    energy = emission.energy[:, used]
     xyz = sites[["x_m", "y_m", "z_m"]].to_numpy(float)
-    heights, source_index = np.unique(source_height_m, return_inverse=True)
-    common = {"runs": element_run, "ground": propagation.ground,
-              "ground_areas": site.ground_areas, "terrain": site.terrain,
-              "ground_method": site.ground_method, "temperature_c": propagation.temperature_c,
-              "humidity_pct": propagation.humidity_pct}
-    hr = sites.height_m.to_numpy(float)
-    far = np.hypot(element_xyz[None, :, 0] - xyz[:, None, 0],
-                   element_xyz[None, :, 1] - xyz[:, None, 1]) > propagation.cutoff_m
-    weighting = octave_a_weighting()
-    received = {}
-    for name, screens in (("open", {}), ("screened", {"barriers": site.barrier_tops(),
-                                                      "buildings": site.buildings})):
-        a = road_attenuation(element_xyz, xyz, heights, hr, **common, **screens)  # (h, r, e, k)
-        factor = to_energy(weighting - a)[source_index].transpose(1, 2, 0, 3)  # (r, e, s, k)
-        if cutoff:
-            factor[far] = 0.0
-        received[name] = slice_energy_at(energy, factor)  # (slices, receivers)
+    table_heights_m = np.asarray(table_heights_m, float)
+    source = np.searchsorted(table_heights_m, source_height_m)  # each source's table height
+    a = road_attenuation(element_xyz[used], xyz, table_heights_m, sites.height_m.to_numpy(float),
+                         runs=element_run[used], ground=propagation.ground,
+                         ground_areas=site.ground_areas, terrain=site.terrain,
+                         ground_method=site.ground_method,
+                         temperature_c=propagation.temperature_c,
+                         humidity_pct=propagation.humidity_pct)  # (h, receivers, elements, k)
+    factors = {"open": to_energy(octave_a_weighting() - a).transpose(2, 0, 1, 3),
+               "screened": np.asarray(screened(used), float)}  # (elements, h, receivers, k)
+    if cutoff:
+        far = np.hypot(element_xyz[used, None, 0] - xyz[None, :, 0],
+                       element_xyz[used, None, 1] - xyz[None, :, 1]) > propagation.cutoff_m
+        factors["open"] = np.where(far[:, None, :, None], 0.0, factors["open"])
     periods = map_periods(np.arange(len(covered)) * emission.period_s, covered,
                           emission.period_s, start_clock_s)
-    levels = {k: period_levels(v, covered, periods) for k, v in received.items()}
+    levels = {}
+    for name, f in factors.items():
+        weighted = f[:, source].transpose(2, 0, 1, 3)  # (receivers, elements, sources, k)
+        levels[name] = period_levels(slice_energy_at(energy, weighted), covered, periods)
     out = {"name": sites.name.to_numpy(object)}
     for column, period in COLUMNS.items():
         out[column] = levels["open"][period] - levels["screened"][period] \

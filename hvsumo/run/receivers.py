@@ -55,7 +55,7 @@ from hvsumo.metrics import (
     period_metrics,
     period_steps,
 )
-from hvsumo.octaves import octave_a_weighting
+from hvsumo.octaves import N_BANDS, octave_a_weighting
 from hvsumo.road_attenuation import road_attenuation
 from hvsumo.run.site import Site
 from hvsumo.run.vehicle_steps import VehicleSteps
@@ -263,14 +263,17 @@ class ReceiverPass:
         self._propagation = propagation
         self._xyz = self.sites[["x_m", "y_m", "z_m"]].to_numpy()
         self._roads = np.array(layout.roads, dtype=object)
-        self._tables: list[np.ndarray] | None = None  # per road index (one over the lanes
-        self._stride: list[int] = []  # near the receivers elsewhere); per table its rows per
-        self._bins = None             # source height
+        #: on a corridor a table per road (``layout.roads``' order), elsewhere one
+        self.corridor = layout.network is None
+        self._bins = None
         self._error: Exception | None = None
-        # the road points of each table: (points, heard by each receiver, lane of each point)
+        # the road points of each table: (points, heard by each receiver, lane of each point);
+        # a table per road index (one over the lanes near the receivers elsewhere)
         self._table_points = [self._network_points(layout, propagation)] \
             if layout.network is not None else [
                 (layout.centre_at(name, self.positions), None, None) for name in layout.roads]
+        self._tables: list[np.ndarray | None] = [None] * len(self._table_points)
+        self._stride = [len(points) for points, _, _ in self._table_points]  # rows per height
         n_rec = len(receivers)
         self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
                               **{f"{t}_LAeq_dBA": "float64" for t in self.types}}
@@ -307,21 +310,31 @@ class ReceiverPass:
         self._bins = (first, bins.count)
         return bins.points[keep], near, bins.lane[keep]
 
-    def build_tables(self) -> None:
-        """Compute the lookup tables (once; a run calls it in a thread while SUMO steps, else
-        the first :meth:`add` does): per table the A-weighted energy factor of every source
+    @property
+    def roads(self) -> tuple[str, ...]:
+        """The roads' names, in road-index order."""
+        return tuple(self._roads)
+
+    @property
+    def tables(self) -> list[np.ndarray | None]:
+        """The lookup tables (None: not built yet, :meth:`build_tables`)."""
+        return self._tables
+
+    def build_tables(self, tables=None) -> None:
+        """Compute the lookup tables *tables* (indices; default all) not built yet: a run builds
+        those of the roads its flows use in a thread while SUMO steps, :meth:`add` any other
+        it meets. Per table the A-weighted energy factor of every source
         height (height-major), road point and receiver, laid out (height × point, receiver,
         band) so that a gather copies whole rows, zero where a receiver does not hear the point
         (:func:`~hvsumo.road_attenuation.road_attenuation` over the :class:`Site`). An error
         met in the thread is raised by the next call."""
         if self._error is not None:
             raise self._error
-        if self._tables is not None:
-            return
         spec, site, weighting = self._propagation, self.site, octave_a_weighting()
-        tables, stride = [], []
+        todo = range(len(self._tables)) if tables is None else tables
         try:
-            for points, heard, runs in self._table_points:
+            for k in (int(k) for k in todo if self._tables[int(k)] is None):
+                points, heard, runs = self._table_points[k]
                 attenuation = road_attenuation(
                     points, self._xyz, self.source_heights_m, self.sites.height_m.to_numpy(),
                     runs=runs, ground=spec.ground, ground_areas=site.ground_areas,
@@ -331,27 +344,42 @@ class ReceiverPass:
                 energy = to_energy(weighting - attenuation).astype(np.float32)  # (h, rec, pt, k)
                 if heard is not None:
                     energy[:, ~heard] = 0.0
-                tables.append(np.ascontiguousarray(
-                    energy.transpose(0, 2, 1, 3).reshape(-1, len(self._xyz), energy.shape[-1])))
-                stride.append(len(points))
+                self._tables[k] = np.ascontiguousarray(
+                    energy.transpose(0, 2, 1, 3).reshape(-1, len(self._xyz), energy.shape[-1]))
         except Exception as err:  # raised again where the tables are needed
             self._error = err
             raise
-        self._tables, self._stride = tables, stride
 
-    def _rows(self, steps: VehicleSteps) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The rows heard (indices), each one's position in its table and its table index."""
+    def factors(self, road: np.ndarray, position_m: np.ndarray, lane: np.ndarray | None = None
+                ) -> np.ndarray:
+        """The tables' A-weighted energy factors at road points: (n, heights, receivers, 8)
+        for the points on road index *road* at *position_m* [m] (on a network that is not one
+        road: on lane *lane* at *position_m* of plan distance along it), 0 where not heard.
+        """
+        rows, position, table_of = self._locate(road, position_m, lane)
+        out = np.zeros((len(road), len(self.source_heights_m), len(self._xyz), N_BANDS),
+                       np.float32)
+        self.build_tables(np.unique(table_of))
+        for k in np.unique(table_of):
+            mine = rows[table_of == k]
+            at = position[table_of == k]
+            for h in range(len(self.source_heights_m)):
+                out[mine, h] = self._tables[k][h * self._stride[k] + at]
+        return out
+
+    def _locate(self, road: np.ndarray, position_m: np.ndarray, lane: np.ndarray | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The points heard (indices), each one's position in its table and its table index."""
         if self._bins is None:
-            rows = np.flatnonzero(np.isfinite(steps.position_m))
-            position = np.clip(np.rint(steps.position_m[rows] / TABLE_STEP_M).astype(np.intp),
+            rows = np.flatnonzero(np.isfinite(position_m))
+            position = np.clip(np.rint(position_m[rows] / TABLE_STEP_M).astype(np.intp),
                                0, len(self.positions) - 1)
-            return rows, position, steps.road[rows]
+            return rows, position, np.asarray(road)[rows].astype(np.intp)
         first, count = self._bins
-        lane = steps.lane_key
-        rows = np.flatnonzero((lane >= 0) & np.isfinite(steps.position_m))
+        rows = np.flatnonzero((lane >= 0) & np.isfinite(position_m))
         rows = rows[first[lane[rows]] >= 0]
         k = lane[rows]
-        position = first[k] + np.clip(np.rint(steps.position_m[rows] / TABLE_STEP_M)
+        position = first[k] + np.clip(np.rint(position_m[rows] / TABLE_STEP_M)
                                       .astype(np.int64), 0, count[k] - 1)
         return rows, position.astype(np.intp), np.zeros(len(rows), np.intp)
 
@@ -372,8 +400,8 @@ class ReceiverPass:
         dict
             The chunk's step series (:attr:`level_columns`), receiver by receiver.
         """
-        self.build_tables()
-        rows, position, table_of = self._rows(steps)
+        rows, position, table_of = self._locate(steps.road, steps.position_m, steps.lane_key)
+        self.build_tables(np.unique(table_of))
         step_times, time_s, chainage_m = steps.step_times, steps.time_s, steps.position_m
         road, vehicle_type, vehicle_id = steps.road, steps.type_index, steps.vehicle_id
         rolling_w, engine_w = steps.emission.rolling_w, steps.emission.engine_w

@@ -337,11 +337,23 @@ def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame
     elements = sinks.elements
     n = elements.emission.n_elements
     xyz = elements.element_keys(np.arange(n))[["x_m", "y_m", "z_m"]].to_numpy(float)
-    run = np.arange(n) // elements.per_road if elements.elements is None \
-        else elements.elements.lane
+    keys = np.arange(n)
+    if elements.elements is None:  # a corridor: road r's stretch i, its middle's chainage
+        run, lane = keys // elements.per_road, None
+        position = (keys % elements.per_road + 0.5) * elements.spacing_m
+    else:  # a lane element's middle, plan distance along its lane
+        e = elements.elements
+        run = lane = e.lane
+        position = e.start_m + 0.5 * e.element_m
+
+    def screened(used):
+        return receivers.factors(run[used], position[used],
+                                 None if lane is None else lane[used])
+
     return insertion_loss(receivers.site, ctx.scenario.propagation, receivers.sites,
                           elements.emission, xyz, run, elements.height_m,
-                          ctx.scenario.start_clock_s, cutoff=not ctx.layout.corridor)
+                          ctx.scenario.start_clock_s, screened, receivers.source_heights_m,
+                          cutoff=not ctx.layout.corridor)
 
 
 def _place_grids(scenario: Scenario, layout: NetworkLayout):
@@ -529,7 +541,17 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
         import hvsumo.run.cortn_estimate  # noqa: F401
 
         with contextlib.suppress(Exception):  # an error is raised again by the first pass
-            receivers.build_tables()
+            receivers.build_tables(_tables_with_traffic(scenario, receivers))
+
+
+def _tables_with_traffic(scenario: Scenario, receivers) -> list[int]:
+    """The receivers' tables the scenario's traffic will use: on a corridor whose vehicles all
+    come from its own ``[[flows]]`` by direction, the roads of those directions; else all."""
+    roads = list(receivers.roads)
+    if not receivers.corridor or scenario.user_files or any(
+            f.from_edge or f.edges for f in scenario.flows):
+        return list(range(len(receivers.tables)))
+    return sorted({roads.index(f.direction) for f in scenario.flows if f.direction in roads})
 
 
 def _writes_geopackage(spec: OutputSpec, with_receivers: bool) -> bool:

@@ -9,8 +9,8 @@ coordinates, resolved against the road and the DEM before SUMO starts.
   network without a projection (or a DEM without a CRS) the raster's coordinates are the
   network's; on a network with one, a DEM in the same CRS is shifted by the netOffset
   (network = projected + offset), a DEM in another CRS is resampled bilinearly
-  (:class:`hvsumo.sumo.dem.Dem`) onto a grid of its own pixel size in network coordinates over
-  the receivers and the road they hear;
+  (:class:`hvsumo.sumo.dem.Dem`) onto a grid of its own pixel size (in metres where the
+  receivers are) in network coordinates over the receivers and the road they hear;
 * each barrier's top edge (x, y, z_top): ``height_m`` above the DEM under each vertex, without
   a DEM above the road surface at the nearest road point (the carriageways' centre lines, or
   any lane's); ``top_z_m`` as given; a barrier along the corridor follows the reference line at
@@ -224,7 +224,9 @@ def place_terrain(path: Path, net: Path, where: tuple[np.ndarray, np.ndarray],
     if transform is None:
         return _coarse(terrain.x + offset[0], terrain.y + offset[1], terrain.z)
     pts = np.concatenate(where)
-    step = abs(float(dem.transform.a))
+    middle = pts.mean(axis=0) - np.asarray(offset)
+    at = np.asarray(transform(middle[0] + np.array([0.0, 1.0]), middle[1] + np.zeros(2)))
+    step = abs(float(dem.transform.a)) / float(np.hypot(*(at[:, 1] - at[:, 0])))  # [m]
     lo, hi = pts.min(axis=0) - 2 * step, pts.max(axis=0) + 2 * step
     x = np.arange(lo[0], hi[0] + step, step)
     y = np.arange(lo[1], hi[1] + step, step)
