@@ -73,7 +73,7 @@ def precompute(scenario: Path, sample_points: int, tmp: Path) -> None:
     for name, site in (("flat", None), ("DEM and walls", plan.site)):
         started = time.perf_counter()
         point_levels(grid.xyz[pick], grid.spec.height_m, energy, np.full(4, 900.0),
-                     plan.element_xyz, plan.element_runs, sc.output.point_spacing_m, heights,
+                     plan.element_xyz, plan.element_runs, heights,
                      sc.propagation, 900.0, 0.0, site)
         per_point[name] = (time.perf_counter() - started) / sample_points
     flat, screened = per_point["flat"], per_point["DEM and walls"]

@@ -54,7 +54,7 @@ from hvsumo.noise_map import (
     slice_energy_at,
 )
 from hvsumo.octaves import octave_a_weighting
-from hvsumo.road_attenuation import ANGLE_STEP, MAX_STEP_POINTS, road_attenuation
+from hvsumo.road_attenuation import road_attenuation
 from hvsumo.run.receivers import TABLE_STEP_M, LaneBins
 from hvsumo.run.site import Site
 from hvsumo.scenario import FacadeReceivers, PropagationSpec, ReceiverGrid
@@ -329,10 +329,9 @@ def _grid_axes(grid: ReceiverGrid, i: int, layout: NetworkLayout, n_elements: in
 
 
 def point_levels(xyz: np.ndarray, height_m: float, energy: np.ndarray, covered_s: np.ndarray,
-                element_xyz: np.ndarray, element_run: np.ndarray, spacing_m: float,
-                source_height_m: np.ndarray, propagation: PropagationSpec, period_s: float,
-                start_clock_s: float, site: Site | None = None,
-                cutoff: bool = False) -> dict[str, np.ndarray]:
+                 element_xyz: np.ndarray, element_run: np.ndarray, source_height_m: np.ndarray,
+                 propagation: PropagationSpec, period_s: float, start_clock_s: float,
+                 site: Site | None = None, cutoff: bool = False) -> dict[str, np.ndarray]:
     """The map's metrics at points (module notes): a grid's kept points, or façade points.
 
     Parameters
@@ -352,8 +351,6 @@ def point_levels(xyz: np.ndarray, height_m: float, energy: np.ndarray, covered_s
         (n_elements,) each element's road or lane: the screened attenuation is interpolated
         between sampled elements of one run only (:func:`~hvsumo.road_attenuation.
         road_attenuation`).
-    spacing_m : float
-        The elements' length [m] (their sampling by angle is the receivers' per metre).
     source_height_m : numpy.ndarray
         Each source's height above the road [m].
     propagation : PropagationSpec
@@ -392,8 +389,7 @@ def point_levels(xyz: np.ndarray, height_m: float, energy: np.ndarray, covered_s
                 ground_areas=site.ground_areas, barriers=site.barrier_tops(),
                 buildings=site.buildings, terrain=site.terrain,
                 ground_method=site.ground_method, temperature_c=propagation.temperature_c,
-                humidity_pct=propagation.humidity_pct, angle_step=ANGLE_STEP / spacing_m,
-                max_step_points=max(1, int(MAX_STEP_POINTS / spacing_m)))
+                humidity_pct=propagation.humidity_pct)
             weighted = to_energy(weighting - attenuation)  # (heights, points, elements, 8)
             if cutoff:
                 far = np.hypot(points[:, None, 0] - sources[None, :, 0],

@@ -330,6 +330,33 @@ def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayou
     return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
                         tuple(types.heavy_axles), scenario.start_clock_s, source,
                         source_heights=types.source_heights(scenario.emission), site=site)
+def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame:
+    """The barriers' and buildings' insertion loss at the receivers, by the energy path
+    (:func:`~hvsumo.run.insertion_loss.insertion_loss`)."""
+    from hvsumo.run.insertion_loss import insertion_loss
+
+    elements = sinks.elements
+    n = elements.emission.n_elements
+    xyz = elements.element_keys(np.arange(n))[["x_m", "y_m", "z_m"]].to_numpy(float)
+    keys = np.arange(n)
+    if elements.elements is None:  # a corridor: road r's stretch i, its middle's chainage
+        run, lane = keys // elements.per_road, None
+        position = (keys % elements.per_road + 0.5) * elements.spacing_m
+    else:  # a lane element's middle, plan distance along its lane
+        e = elements.elements
+        run = lane = e.lane
+        position = e.start_m + 0.5 * e.element_m
+
+    def screened(used):
+        return receivers.factors(run[used], position[used],
+                                 None if lane is None else lane[used])
+
+    return insertion_loss(receivers.site, ctx.scenario.propagation, receivers.sites,
+                          elements.emission, xyz, run, elements.height_m,
+                          ctx.scenario.start_clock_s, screened, receivers.source_heights_m,
+                          cutoff=not ctx.layout.corridor)
+
+
 def _place_maps(scenario: Scenario, layout: NetworkLayout, net: Path) -> NoiseMapPlan:
     """The scenario's receiver grids and façade receivers placed on *layout* and the run's
     site (:func:`~hvsumo.run.noise_maps.place_grids`, :func:`~hvsumo.run.noise_maps.
@@ -389,8 +416,7 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, plan: NoiseMapPlan, receivers,
 
     def levels_at(xyz, height_m):
         return point_levels(xyz, height_m, emission.energy, emission.covered_s,
-                            plan.element_xyz, plan.element_runs,
-                            scenario.output.point_spacing_m, sinks.elements.height_m,
+                            plan.element_xyz, plan.element_runs, sinks.elements.height_m,
                             scenario.propagation, emission.period_s, scenario.start_clock_s,
                             site, cutoff=not layout.corridor)
 
@@ -556,7 +582,17 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
         import hvsumo.run.cortn_estimate  # noqa: F401
 
         with contextlib.suppress(Exception):  # an error is raised again by the first pass
-            receivers.build_tables()
+            receivers.build_tables(_tables_with_traffic(scenario, receivers))
+
+
+def _tables_with_traffic(scenario: Scenario, receivers) -> list[int]:
+    """The receivers' tables the scenario's traffic will use: on a corridor whose vehicles all
+    come from its own ``[[flows]]`` by direction, the roads of those directions; else all."""
+    roads = list(receivers.roads)
+    if not receivers.corridor or scenario.user_files or any(
+            f.from_edge or f.edges for f in scenario.flows):
+        return list(range(len(receivers.tables)))
+    return sorted({roads.index(f.direction) for f in scenario.flows if f.direction in roads})
 
 
 def _writes_geopackage(spec: OutputSpec, with_receivers: bool) -> bool:
@@ -681,16 +717,22 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         if layout.corridor:  # CoRTN's estimate is along a road
             receivers = receivers.merge(cortn_at_receivers(scenario, layout, profile, at.sites),
                                         on="name")
+        if at.site.screens:
+            receivers = receivers.merge(_insertion_loss(ctx, sinks, at), on="name")
         events = at.events()
         if drawing:  # drawn while the tables and the GeoPackage are written here
+            from hvsumo.run.site import barriers_on_lines
+
+            note = at.site.describe()
             names = history_receivers(receivers)
             half = -(-len(names) // FIGURE_WORKERS)  # one job per child, in order
             for group in (names[k:k + half] for k in range(0, len(names), half)):
                 if group:
                     draw(False, write_receiver_histories, out, scenario, group,
-                         events[events.receiver.isin(group)], metadata)
+                         events[events.receiver.isin(group)], metadata, note)
             if (receivers.line != "").any():
-                draw(False, write_receiver_lines, out, scenario, receivers, metadata)
+                draw(False, write_receiver_lines, out, scenario, receivers, metadata, note,
+                     barriers_on_lines(at.site, layout, at.sites))
         write_table(out / "receivers.csv", receivers, metadata)
         write_table(out / "receiver_hours.csv", at.hours(), metadata)
         write_table(out / "receiver_events.csv", events, metadata)
@@ -704,7 +746,8 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 
         write_geopackage(out / "run.gpkg", receivers, map_df, layout, ctx.net, lines=lines,
-                         noise_contours=noise_contours)
+                         noise_contours=noise_contours,
+                         site=None if sinks.receivers is None else sinks.receivers.receivers.site)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
         # Figure 1's path, then the names each job drew (Figures 2-3 in sumo/)

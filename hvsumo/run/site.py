@@ -9,8 +9,8 @@ coordinates, resolved against the road and the DEM before SUMO starts.
   network without a projection (or a DEM without a CRS) the raster's coordinates are the
   network's; on a network with one, a DEM in the same CRS is shifted by the netOffset
   (network = projected + offset), a DEM in another CRS is resampled bilinearly
-  (:class:`hvsumo.sumo.dem.Dem`) onto a grid of its own pixel size in network coordinates over
-  the receivers and the road they hear;
+  (:class:`hvsumo.sumo.dem.Dem`) onto a grid of its own pixel size (in metres where the
+  receivers are) in network coordinates over the receivers and the road they hear;
 * each barrier's top edge (x, y, z_top): ``height_m`` above the DEM under each vertex, without
   a DEM above the road surface at the nearest road point (the carriageways' centre lines, or
   any lane's); ``top_z_m`` as given; a barrier along the corridor follows the reference line at
@@ -112,6 +112,37 @@ class Site:
         return ", ".join(parts)
 
 
+def barriers_on_lines(site: Site, layout: NetworkLayout, sites) -> list[tuple]:
+    """Where each barrier crosses each receiver line (a corridor's lines, across the road at
+    their chainage): (line, offset_m, name, height_m) per crossing, the signed offset from the
+    reference line as the receivers' [m] and the barrier's height above its ground there [m]."""
+    import shapely
+
+    out = []
+    if layout.network is not None or not site.barriers:
+        return out
+    on_line = sites[sites.line.astype(str) != ""]
+    for line, group in on_line.groupby("line", sort=False):
+        chainage = float(group.chainage_m.iloc[0])
+        lo, hi = float(group.offset_m.min()) - 10.0, float(group.offset_m.max()) + 10.0
+        centre = layout.centre_at(layout.roads[0], chainage)[:2]
+        normal = layout.left_normals(chainage)
+        cut = shapely.LineString([centre + lo * normal, centre + hi * normal])
+        for name, top, ground in zip(site.barrier_names, site.barriers, site.barrier_ground,
+                                     strict=True):
+            crossing = cut.intersection(shapely.LineString(top[:, :2]))
+            for point in getattr(crossing, "geoms", [crossing]):
+                if point.is_empty or point.geom_type != "Point":
+                    continue
+                xy = np.array(point.coords[0][:2])
+                along = np.hypot(*np.diff(top[:, :2], axis=0).T)
+                s = shapely.LineString(top[:, :2]).project(shapely.Point(xy))
+                at = np.r_[0.0, np.cumsum(along)]
+                height = float(np.interp(s, at, top[:, 2]) - np.interp(s, at, ground))
+                out.append((str(line), float(np.dot(xy - centre, normal)), name, height))
+    return out
+
+
 def _count(n: int, what: str) -> str:
     return f"{n} {what}{'s' if n != 1 else ''}"
 
@@ -193,7 +224,9 @@ def place_terrain(path: Path, net: Path, where: tuple[np.ndarray, np.ndarray],
     if transform is None:
         return _coarse(terrain.x + offset[0], terrain.y + offset[1], terrain.z)
     pts = np.concatenate(where)
-    step = abs(float(dem.transform.a))
+    middle = pts.mean(axis=0) - np.asarray(offset)
+    at = np.asarray(transform(middle[0] + np.array([0.0, 1.0]), middle[1] + np.zeros(2)))
+    step = abs(float(dem.transform.a)) / float(np.hypot(*(at[:, 1] - at[:, 0])))  # [m]
     lo, hi = pts.min(axis=0) - 2 * step, pts.max(axis=0) + 2 * step
     x = np.arange(lo[0], hi[0] + step, step)
     y = np.arange(lo[1], hi[1] + step, step)
