@@ -1,35 +1,39 @@
-"""A run's noise maps: the receiver grids placed before SUMO starts, their levels by the energy
-path after the passes (:mod:`hvsumo.noise_map`), and what a GIS user opens.
+"""A run's noise maps: the receiver grids and façade receivers placed before SUMO starts, their
+levels by the energy path after the passes (:mod:`hvsumo.noise_map`), and what a GIS user opens.
 
 Placement (:func:`place_grids`): a grid's points are every ``spacing_m`` in x and y of network
 coordinates over its ``bbox_m`` (from xmin, ymin), or over the bounding box of the roads (of its
 ``edges``) grown by ``buffer_m`` and snapped to multiples of ``spacing_m``, keeping the points
 within ``buffer_m`` (plan distance) of a road's centre line. A point on a carriageway is
 dropped: within the half width of a corridor's carriageway of its centre line, or on any other
-network within :data:`LANE_HALF_WIDTH_M` of a lane's centre line. Each point is ``height_m``
-above the road surface where a receiver there would be (:func:`road_surface`: flat ground at
-that height, as for the receivers). A grid of more than :data:`MAX_GRID_POINTS` points needs
-``allow_large = true``.
-Buildings are not modelled yet: no point is dropped for one.
+network within :data:`LANE_HALF_WIDTH_M` of a lane's centre line; so is a point inside a
+building of the run's site or on its walls. Each point is ``height_m`` above the DEM where the
+site has one, else above the road surface where a receiver there would be
+(:func:`road_surface`: flat ground at that height, as for the receivers). A grid of more than
+:data:`MAX_GRID_POINTS` points needs ``allow_large = true``. Façade receivers
+(:func:`place_facades`): a point every ``spacing_m`` along every wall of the site's buildings,
+``offset_m`` out from it (:func:`facade_points`).
 
-Levels (:func:`grid_levels`): per chunk of points (so that at most
+Levels (:func:`point_levels`): per chunk of points (so that at most
 :data:`TABLE_CHUNK_VALUES` attenuation values are held: never points × elements × sources ×
-bands at once), the ISO 9613-2 attenuation from every element that received energy to each
-point at each source height (:func:`hvsumo.propagation.attenuation_matrix`, flat ground at local
-heights, no barriers, as for the receivers; on a network that is not one road only elements
-within ``[propagation] cutoff_m``), A-weighted, times the elements' energy per slice
+bands at once), the attenuation from every element that received energy to each point at each
+source height (:func:`hvsumo.road_attenuation.road_attenuation` over the run's site, as the
+receivers' tables: ISO 9613-2 over flat ground at local heights, corrected for terrain,
+barriers, buildings and ground areas; on a network that is not one road only elements within
+``[propagation] cutoff_m``), A-weighted, times the elements' energy per slice
 (:func:`hvsumo.noise_map.slice_energy_at`), then cut into the map's periods
 (:func:`hvsumo.noise_map.period_levels`).
 
-Outputs (:func:`write_noise_maps`): ``grid_levels.parquet`` (one row per point: ``grid``,
-``x_m``, ``y_m``, ``z_m`` and the period levels ``LAeq_dBA``, ``LAeq_15h_day_dBA``,
+Outputs: ``grid_levels.parquet`` (:func:`level_table`: one row per point, ``grid``, ``x_m``,
+``y_m``, ``z_m`` and the period levels ``LAeq_dBA``, ``LAeq_15h_day_dBA``,
 ``LAeq_9h_night_dBA``, ``Lden_dB``, ``Lnight_dB``, NaN where the run does not cover the
-period); ``noise_maps/<grid>_<metric>.tif`` per metric and clock hour (``LAeq_1h_<hh>``, hours
-from midnight of the first day), float32 GeoTIFFs with NaN off the grid's points, in the
-network's CRS where it has a projection (projected = network − netOffset), else in network
-coordinates without CRS (the tag ``coordinates`` says which); and the contour polygons of the
-5 dB classes of :data:`hvsumo.noise_map.CONTOUR_EDGES_DB` (:func:`contours`), the
-``noise_contours`` layer of ``run.gpkg``.
+period); ``facade_levels.parquet`` (:func:`facade_table`, with the façade term);
+``noise_maps/<grid>_<metric>.tif`` per metric and clock hour (:func:`write_noise_maps`;
+``LAeq_1h_<hh>``, hours from midnight of the first day), float32 GeoTIFFs with NaN off the
+grid's points, in the network's CRS where it has a projection (projected = network −
+netOffset), else in network coordinates without CRS (the tag ``coordinates`` says which); and
+the contour polygons of the 5 dB classes of :data:`hvsumo.noise_map.CONTOUR_EDGES_DB`
+(:func:`contours`), the ``noise_contours`` layer of ``run.gpkg``.
 """
 
 from __future__ import annotations
