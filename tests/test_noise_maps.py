@@ -50,7 +50,7 @@ figures = {figures}
 name = "g"
 spacing_m = 10
 height_m = 1.5
-bbox_m = [300, -200, 700, 200]
+bbox_m = {bbox}
 """
 #: Receivers on grid points (x, y) [m]: the road is x = chainage, y = 0 (a profile's net).
 AT = ((500, 20), (500, -50), (600, 100), (400, 200), (650, 10))
@@ -66,22 +66,23 @@ height_m = 4
 """
 
 
-def _run(tmp_path, spacing=10, figures="false", name="out", barriers=""):
+def _run(tmp_path, spacing=10, figures="false", name="out", barriers="",
+         bbox="[300, -200, 700, 200]"):
     (tmp_path / "road.csv").write_text("start_m,end_m,grade_pct\n0,400,0\n400,1000,8\n")
     receivers = "".join(f'[[receivers]]\nname = "r{x}_{y}"\nx_m = {x}\ny_m = {y}\n'
                         f"height_m = 1.5\n" for x, y in AT)
     path = tmp_path / f"{name}.toml"
     path.write_text(SCENARIO.format(spacing=spacing, figures=figures, receivers=receivers,
-                                    barriers=barriers))
+                                    barriers=barriers, bbox=bbox))
     return run_scenario(load_scenario(path), tmp_path / name, progress=False,
                         cache_dir=tmp_path / "cache").out_dir
 
 
-def _at_receivers(out):
+def _at_receivers(out, at=AT):
     grid = pd.read_parquet(out / "grid_levels.parquet")
     receivers = pd.read_csv(out / "receivers.csv", comment="#").set_index("name")
     got = {}
-    for x, y in AT:
+    for x, y in at:
         row = grid[(grid.x_m == x) & (grid.y_m == y)]
         assert len(row) == 1
         got[f"r{x}_{y}"] = float(row.LAeq_dBA.iloc[0])
@@ -151,10 +152,12 @@ def test_behind_a_wall(tmp_path):
     # interpolate the wall's correction between sampled road points, the receivers' every
     # metre, the grid's every 2 m element: measured 0.05 dB at most); the wall takes more than
     # 5 dB off 20 m behind it, nothing across the road
-    out = _run(tmp_path, spacing=2, barriers=WALL, name="wall", figures="true")
-    screened, receivers = _at_receivers(out)
+    # (a small grid around three receivers: the screened table costs 50 times the flat one)
+    small, at = "[480, -60, 620, 110]", ((500, 20), (500, -50), (600, 100))
+    out = _run(tmp_path, spacing=2, barriers=WALL, name="wall", figures="true", bbox=small)
+    screened, receivers = _at_receivers(out, at)
     assert (screened - receivers.LAeq_dBA.loc[screened.index]).abs().max() < 0.1
-    open_road, _ = _at_receivers(_run(tmp_path, spacing=2, name="open"))
+    open_road, _ = _at_receivers(_run(tmp_path, spacing=2, name="open", bbox=small), at)
     assert open_road["r500_20"] - screened["r500_20"] > 5.0
     assert abs(open_road["r500_-50"] - screened["r500_-50"]) < 0.05
     assert (out / "noise_map_g_LAeq.png").is_file()
@@ -177,7 +180,8 @@ height_m = 1.5
 @pytest.mark.sumo
 def test_facade_receivers_and_a_building_on_the_grid(tmp_path):
     out = _run(tmp_path, spacing=2, barriers=BUILDING + '[[receivers]]\nname = "front"\n'
-               "x_m = 515\ny_m = 29\nheight_m = 1.5\nfacade = true\n", name="house")
+               "x_m = 515\ny_m = 29\nheight_m = 1.5\nfacade = true\n", name="house",
+               bbox="[450, -30, 590, 100]")
     facades = pd.read_parquet(out / "facade_levels.parquet")
     # 4 + 2 + 4 + 2 points around the 40 m × 20 m footprint, all of the one building
     assert len(facades) == 12 and set(facades.building) == {"house"}
@@ -192,7 +196,8 @@ def test_facade_receivers_and_a_building_on_the_grid(tmp_path):
     # no grid point inside the building or on its walls
     grid = pd.read_parquet(out / "grid_levels.parquet")
     inside = grid.x_m.between(500, 540) & grid.y_m.between(30, 50)
-    assert not inside.any() and len(grid) == 41 * 41 - 41 - 5 * 3
+    # the bbox's 15 × 14 points less the carriageway's 15 and the building's 5 × 3
+    assert not inside.any() and len(grid) == 15 * 14 - 15 - 5 * 3
 
 
 def test_periods_of_a_day_of_hourly_slices():
