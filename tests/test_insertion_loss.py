@@ -14,8 +14,6 @@ from hvsumo.element_emission import ElementEmission
 from hvsumo.octaves import octave_a_weighting
 from hvsumo.propagation import path_attenuation
 from hvsumo.run.insertion_loss import insertion_loss
-from hvsumo.run.site import Site
-from hvsumo.scenario import PropagationSpec
 
 
 def test_insertion_loss_is_the_energy_ratio_open_to_screened():
@@ -29,28 +27,26 @@ def test_insertion_loss_is_the_energy_ratio_open_to_screened():
     p, e, s = (a.ravel() for a in np.meshgrid(range(2), range(5), range(2), indexing="ij"))
     emission.add(np.arange(0.0, 1800.0, 1.0), 1.0, p * 900.0, e, s, energy[p, e, s])
     wall = np.array([[-50.0, 10.0, 3.0], [100.0, 10.0, 3.0]])
-    site = Site(barriers=(wall,), barrier_ground=(np.zeros(2),), barrier_names=("w",))
-    sites = pd.DataFrame({"name": ["house"], "x_m": [25.0], "y_m": [30.0], "z_m": [1.5],
-                          "height_m": [1.5]})
+    house = [25.0, 30.0, 1.5]
     w = octave_a_weighting()
 
-    def screened(used):  # as the receivers' tables give them: (elements, heights, rec, band)
-        return np.stack([10 ** ((w - path_attenuation(xyz[used] + [0, 0, h], [25.0, 30.0, 1.5],
-                                                      ground=0.5, barriers=[wall])) / 10)
-                         for h in heights], axis=1)[:, :, None, :]
+    def factors(**kw):  # as the receivers' tables give them: (elements, heights, rec, band)
+        return lambda used: np.stack([
+            10 ** ((w - path_attenuation(xyz[used] + [0, 0, h], house, ground=0.5, **kw)) / 10)
+            for h in heights], axis=1)[:, :, None, :]
 
-    got = insertion_loss(site, PropagationSpec(ground=0.5), sites, emission, xyz,
-                         np.zeros(5, int), heights, 0.0, screened, heights)
+    got = insertion_loss(emission, heights, 0.0, ["house"], factors(),
+                         factors(barriers=[wall]), heights)
 
     def received(**kw):
         total = 0.0
         for s, h in enumerate(heights):
-            a = path_attenuation(xyz + [0, 0, h], [25.0, 30.0, 1.5], ground=0.5, **kw)
+            a = path_attenuation(xyz + [0, 0, h], house, ground=0.5, **kw)
             total += np.sum(energy[:, :, s, :] * 10 ** ((w - a) / 10))
         return total
 
     expected = 10 * np.log10(received() / received(barriers=[wall]))
-    assert got.insertion_loss_dB.iloc[0] == pytest.approx(expected, abs=0.01)
+    assert got.insertion_loss_dB.iloc[0] == pytest.approx(expected, abs=1e-9)
     assert expected > 5.0  # the wall screens
     # an hour at midnight covers neither the NSW day nor its night whole
     assert np.isnan(got.insertion_loss_15h_day_dB.iloc[0])

@@ -273,6 +273,8 @@ class ReceiverPass:
             if layout.network is not None else [
                 (layout.centre_at(name, self.positions), None, None) for name in layout.roads]
         self._tables: list[np.ndarray | None] = [None] * len(self._table_points)
+        # the same without the barriers and buildings (terrain kept): the insertion loss's
+        self._open_tables: list[np.ndarray | None] = [None] * len(self._table_points)
         self._stride = [len(points) for points, _, _ in self._table_points]  # rows per height
         n_rec = len(receivers)
         self.level_columns = {**RECEIVER_LEVEL_COLUMNS,
@@ -320,51 +322,56 @@ class ReceiverPass:
         """The lookup tables (None: not built yet, :meth:`build_tables`)."""
         return self._tables
 
-    def build_tables(self, tables=None) -> None:
+    def build_tables(self, tables=None, open_site: bool = False) -> None:
         """Compute the lookup tables *tables* (indices; default all) not built yet: a run builds
         those of the roads its flows use in a thread while SUMO steps, :meth:`add` any other
-        it meets. Per table the A-weighted energy factor of every source
-        height (height-major), road point and receiver, laid out (height × point, receiver,
-        band) so that a gather copies whole rows, zero where a receiver does not hear the point
-        (:func:`~hvsumo.road_attenuation.road_attenuation` over the :class:`Site`). An error
-        met in the thread is raised by the next call."""
+        it meets. Per table the A-weighted energy factor of every source height (height-major),
+        road point and receiver, laid out (height × point, receiver, band) so that a gather
+        copies whole rows, zero where a receiver does not hear the point
+        (:func:`~hvsumo.road_attenuation.road_attenuation` over the :class:`Site`); with
+        *open_site* the tables of the site without its barriers and buildings (the insertion
+        loss's, :meth:`factors`). An error met in the thread is raised by the next call."""
         if self._error is not None:
             raise self._error
         spec, site, weighting = self._propagation, self.site, octave_a_weighting()
-        todo = range(len(self._tables)) if tables is None else tables
+        store = self._open_tables if open_site else self._tables
+        screens = {} if open_site else {"barriers": site.barrier_tops(),
+                                        "buildings": site.buildings}
+        todo = range(len(store)) if tables is None else tables
         try:
-            for k in (int(k) for k in todo if self._tables[int(k)] is None):
+            for k in (int(k) for k in todo if store[int(k)] is None):
                 points, heard, runs = self._table_points[k]
                 attenuation = road_attenuation(
                     points, self._xyz, self.source_heights_m, self.sites.height_m.to_numpy(),
                     runs=runs, ground=spec.ground, ground_areas=site.ground_areas,
-                    barriers=site.barrier_tops(), buildings=site.buildings,
                     terrain=site.terrain, ground_method=site.ground_method,
-                    temperature_c=spec.temperature_c, humidity_pct=spec.humidity_pct)
+                    temperature_c=spec.temperature_c, humidity_pct=spec.humidity_pct,
+                    **screens)
                 energy = to_energy(weighting - attenuation).astype(np.float32)  # (h, rec, pt, k)
                 if heard is not None:
                     energy[:, ~heard] = 0.0
-                self._tables[k] = np.ascontiguousarray(
+                store[k] = np.ascontiguousarray(
                     energy.transpose(0, 2, 1, 3).reshape(-1, len(self._xyz), energy.shape[-1]))
         except Exception as err:  # raised again where the tables are needed
             self._error = err
             raise
 
-    def factors(self, road: np.ndarray, position_m: np.ndarray, lane: np.ndarray | None = None
-                ) -> np.ndarray:
+    def factors(self, road: np.ndarray, position_m: np.ndarray, lane: np.ndarray | None = None,
+                open_site: bool = False) -> np.ndarray:
         """The tables' A-weighted energy factors at road points: (n, heights, receivers, 8)
         for the points on road index *road* at *position_m* [m] (on a network that is not one
-        road: on lane *lane* at *position_m* of plan distance along it), 0 where not heard.
-        """
+        road: on lane *lane* at *position_m* of plan distance along it), 0 where not heard;
+        with *open_site* those without the barriers and buildings (:meth:`build_tables`)."""
         rows, position, table_of = self._locate(road, position_m, lane)
         out = np.zeros((len(road), len(self.source_heights_m), len(self._xyz), N_BANDS),
                        np.float32)
-        self.build_tables(np.unique(table_of))
+        self.build_tables(np.unique(table_of), open_site)
+        store = self._open_tables if open_site else self._tables
         for k in np.unique(table_of):
             mine = rows[table_of == k]
             at = position[table_of == k]
             for h in range(len(self.source_heights_m)):
-                out[mine, h] = self._tables[k][h * self._stride[k] + at]
+                out[mine, h] = store[k][h * self._stride[k] + at]
         return out
 
     def _locate(self, road: np.ndarray, position_m: np.ndarray, lane: np.ndarray | None

@@ -335,9 +335,7 @@ def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame
     from hvsumo.run.insertion_loss import insertion_loss
 
     elements = sinks.elements
-    n = elements.emission.n_elements
-    xyz = elements.element_keys(np.arange(n))[["x_m", "y_m", "z_m"]].to_numpy(float)
-    keys = np.arange(n)
+    keys = np.arange(elements.emission.n_elements)
     if elements.elements is None:  # a corridor: road r's stretch i, its middle's chainage
         run, lane = keys // elements.per_road, None
         position = (keys % elements.per_road + 0.5) * elements.spacing_m
@@ -346,14 +344,13 @@ def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame
         run = lane = e.lane
         position = e.start_m + 0.5 * e.element_m
 
-    def screened(used):
-        return receivers.factors(run[used], position[used],
-                                 None if lane is None else lane[used])
+    def factors(open_site):
+        return lambda used: receivers.factors(run[used], position[used],
+                                              None if lane is None else lane[used], open_site)
 
-    return insertion_loss(receivers.site, ctx.scenario.propagation, receivers.sites,
-                          elements.emission, xyz, run, elements.height_m,
-                          ctx.scenario.start_clock_s, screened, receivers.source_heights_m,
-                          cutoff=not ctx.layout.corridor)
+    return insertion_loss(elements.emission, elements.height_m, ctx.scenario.start_clock_s,
+                          receivers.sites.name, factors(True), factors(False),
+                          receivers.source_heights_m)
 
 
 def _place_grids(scenario: Scenario, layout: NetworkLayout):
@@ -541,7 +538,10 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
         import hvsumo.run.cortn_estimate  # noqa: F401
 
         with contextlib.suppress(Exception):  # an error is raised again by the first pass
-            receivers.build_tables(_tables_with_traffic(scenario, receivers))
+            roads = _tables_with_traffic(scenario, receivers)
+            receivers.build_tables(roads)
+            if receivers.site.screens:  # the insertion loss's
+                receivers.build_tables(roads, open_site=True)
 
 
 def _tables_with_traffic(scenario: Scenario, receivers) -> list[int]:
