@@ -261,3 +261,21 @@ def test_receivers_hear_each_part_from_its_own_height():
     # the stack is heard over the ground's dip: the engine at 0.01 m would be quieter here
     low = part(steps.emission.engine_w[0], 0.01)
     assert to_level(part(steps.emission.engine_w[0], 3.66)) > to_level(low) + 1.0
+
+
+def test_ballistic_vehicle_stats_take_the_speed_before_each_step_too():
+    """With SUMO's ballistic update a step moves a vehicle (v₀ + v)/2·Δt: route_m sums that,
+    v₀ its speed at its row before, also when that row came in an earlier chunk."""
+    from hvsumo.vehicle_stats import VehicleStats
+
+    stats = VehicleStats(10.0, ballistic=True)
+    common = dict(vehicle_type=np.array(["truck"] * 3), controlled=np.ones(3, bool),
+                  stalled=np.zeros(3, bool), direction=np.array(["north"] * 3), step_s=0.5)
+    # vehicle 0 at 10, 12 m/s and vehicle 1 at 20 m/s; then a chunk with 14, 20 and 22 m/s
+    stats.add_step(np.array([0, 1, 0]), np.array([1, 1, 2.0]), np.array(["a", "b", "a"]),
+                   speed=np.array([10.0, 20.0, 12.0]), full_throttle=True, **common)
+    stats.add_step(np.array([1, 0, 1]), np.array([2, 3, 3.0]), np.array(["b", "a", "b"]),
+                   speed=np.array([20.0, 14.0, 22.0]), full_throttle=True, **common)
+    frame = stats.frame()
+    np.testing.assert_allclose(frame.route_m, [0.5 * (11 + 13), 0.5 * (20 + 21)])
+    np.testing.assert_allclose(frame.full_throttle_m, frame.route_m)

@@ -377,7 +377,6 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
     from hvsumo.run.noise_maps import (
         LEVEL_COLUMNS,
         contours,
-        crs_and_offset,
         grid_levels,
         level_table,
         raster,
@@ -403,7 +402,9 @@ def _noise_maps(ctx: RunContext, sinks: RunSinks, grids, receivers, summary: dic
                 draw(False, write_noise_map_figures, out, scenario,
                      [(g.name, g.xs, g.ys, {m: raster(g, got[m])[::-1]})], roads, at,
                      ctx.metadata)
-    return contours(placed, levels, *crs_and_offset(ctx.net))
+    from hvsumo.run.gis import network_projection
+
+    return contours(placed, levels, *network_projection(ctx.net))
 
 
 def _anywhere(receivers) -> tuple:
@@ -486,7 +487,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
             sources=PointSourceSink(sources, layout, spec.point_spacing_m),
             map=PointSourceMapSink(layout, spec.point_spacing_m, spec.period_s, scenario.step_s,
                                    ctx.vehicle_types),
-            stats=VehicleStatsSink(layout, spec.point_spacing_m, scenario.step_s),
+            stats=VehicleStatsSink(layout, spec.point_spacing_m, scenario.step_s,
+                                   scenario.step_method == "ballistic"),
             references=ReferenceSink(layout, scenario.trucks, spec.point_spacing_m),
             elements=ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s,
                                          scenario.step_s, *source_heights(ctx)),
@@ -530,7 +532,7 @@ def _import_outputs(scenario: Scenario, receivers) -> None:
     import hvsumo.run.sinks  # noqa: F401  (pandas)
 
     if _writes_geopackage(scenario.output, receivers is not None or
-                          bool(scenario.receiver_grids)):
+                          bool(scenario.receiver_grids)) or scenario.output.noisemodelling:
         import geopandas  # noqa: F401  (imported by hvsumo.run.gis where used)
     if scenario.receiver_grids:
         import rasterio  # noqa: F401  (the noise maps' GeoTIFFs)
@@ -659,7 +661,14 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
             draw(False, write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
-    write_table(out / ELEMENT_EMISSION_FILE, sinks.elements.frame(), metadata)
+    elements = sinks.elements.frame()
+    write_table(out / ELEMENT_EMISSION_FILE, elements, metadata)
+    if spec.noisemodelling:
+        from hvsumo.run.noisemodelling import NOISEMODELLING_DIR, write_noisemodelling
+
+        write_noisemodelling(elements, out / NOISEMODELLING_DIR, ctx.net, metadata,
+                             replace=True)
+        summary["outputs"]["noisemodelling"] = NOISEMODELLING_DIR
     receivers = events = None
     if sinks.receivers is not None:
         from hvsumo.run.cortn_estimate import cortn_at_receivers
