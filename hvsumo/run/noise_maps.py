@@ -66,10 +66,12 @@ from hvsumo.sumo.layout import NetworkLayout
 
 #: Points of a grid without ``allow_large = true`` [-].
 MAX_GRID_POINTS = 100_000
-#: Source–point paths the attenuation tables compute per second [1/s], for the estimate of a
-#: large grid's time (measured by ``benchmarks/noise_map_cost.py`` on the 2-core machine of
-#: README, Performance: about 1.2 M).
-PATHS_PER_S = 1.0e6
+#: (Point, road element) pairs the grids' attenuation computes per second [1/s], for the
+#: estimate of a large grid's time: over flat open ground, and over terrain or past screens
+#: (``benchmarks/noise_map_cost.py`` on the 2-core machine of README, Performance: 1.0 ms and
+#: 55.5 ms a point of the bundled grid from 500 elements at 3 source heights).
+PATHS_PER_S = 5.0e5
+SCREENED_PATHS_PER_S = 9.0e3
 #: Attenuation values held at once (points × elements × bands per chunk of points) [-].
 TABLE_CHUNK_VALUES = 2_000_000
 #: Half width of a lane on a network that is not one road [m] (SUMO's default lane width
@@ -135,8 +137,8 @@ def road_surface(layout: NetworkLayout) -> np.ndarray:
 
 
 def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
-                n_elements: int, source: str | None = None, site_of=None
-                ) -> tuple[list[PlacedGrid], Site]:
+                n_elements: int, source: str | None = None, site_of=None,
+                screened: bool = False) -> tuple[list[PlacedGrid], Site]:
     """The points of each grid (module notes), on the run's site.
 
     Parameters
@@ -151,6 +153,8 @@ def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
         ``site_of(xy, names)``: the run's :class:`~hvsumo.run.site.Site` for points that
         outline every grid (:func:`hvsumo.run.site.build_site`, which checks that a DEM
         covers them); None: open flat ground.
+    screened : bool
+        The site has terrain, screens or ground areas (the time estimate of a large grid).
 
     Returns
     -------
@@ -166,7 +170,9 @@ def place_grids(grids: tuple[ReceiverGrid, ...], layout: NetworkLayout,
     """
     import shapely
 
-    axes = [_grid_axes(grid, i, layout, n_elements, source) for i, grid in enumerate(grids)]
+    rate = PATHS_PER_S if site_of is None or not screened else SCREENED_PATHS_PER_S
+    axes = [_grid_axes(grid, i, layout, n_elements, rate, source)
+            for i, grid in enumerate(grids)]
     surface = road_surface(layout)
     # without grids (façade receivers only): points along the road, every 50 m
     outline = np.concatenate([np.concatenate([
@@ -296,7 +302,7 @@ def facade_table(facades: list[PlacedFacades], levels: list[dict[str, np.ndarray
 
 
 def _grid_axes(grid: ReceiverGrid, i: int, layout: NetworkLayout, n_elements: int,
-               source: str | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               paths_per_s: float, source: str | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(xs, ys, the points kept off the carriageways and within the buffer) of one grid."""
     import shapely
 
@@ -313,7 +319,7 @@ def _grid_axes(grid: ReceiverGrid, i: int, layout: NetworkLayout, n_elements: in
     ys = y0 + s * np.arange(int(np.floor((y1 - y0) / s + 1e-9)) + 1)
     n = len(xs) * len(ys)
     if n > MAX_GRID_POINTS and not grid.allow_large:
-        minutes = n * n_elements / PATHS_PER_S / 60.0
+        minutes = n * n_elements / paths_per_s / 60.0
         raise InputError(f"{where}.spacing_m: {s:g} m gives {n:,} points, more than "
                          f"{MAX_GRID_POINTS:,} (about {minutes:.0f} min of propagation "
                          f"from {n_elements:,} road elements); expected a coarser spacing_m, a "

@@ -372,7 +372,11 @@ def _place_maps(scenario: Scenario, layout: NetworkLayout, net: Path) -> NoiseMa
     def site_of(xy, names):
         return build_site(scenario.propagation, layout, net, xy, names, source)
 
-    grids, site = place_grids(scenario.receiver_grids, layout, len(xyz), source, site_of)
+    pr = scenario.propagation
+    screened = pr.screened or pr.terrain is not None or bool(pr.ground_areas) or \
+        pr.ground_areas_file is not None or pr.ground_method != "general"
+    grids, site = place_grids(scenario.receiver_grids, layout, len(xyz), source, site_of,
+                              screened)
     facades = place_facades(scenario.facade_receivers, site, layout, source)
     return NoiseMapPlan(grids, facades, site, xyz, elements.runs)
 
