@@ -619,3 +619,47 @@ def test_the_element_emission_of_a_network_is_keyed_as_its_map(run):
     assert np.abs(ours.LA.to_numpy() - theirs.LWeq_dBA.to_numpy()).max() < 0.4
     for c in ("x_m", "y_m", "z_m"):
         np.testing.assert_allclose(ours[c].to_numpy(), theirs[c].to_numpy(), atol=1e-6)
+
+
+@pytest.mark.sumo
+def test_a_noise_map_around_edges_of_a_network(net):
+    # a grid within 60 m of the edges "ab" and "bd" (every 20 m), on a network that is not one
+    # road: its points lie within the buffer of those edges' lanes, off every lane (1.6 m), and
+    # at a point that is also a receiver the energy path gives the receiver's LAeq (both hear
+    # the lanes within [propagation] cutoff_m; 2 m elements, as tests/test_noise_maps.py)
+    import shapely
+
+    receivers = """
+[[receivers]]
+name = "at_node"
+x_m = 600
+y_m = 40
+height_m = 4
+[propagation]
+cutoff_m = 400
+[[receiver_grids]]
+name = "edges"
+spacing_m = 20
+height_m = 4
+buffer_m = 60
+edges = ["ab", "bd"]
+"""
+    text = SCENARIO.format(net=net.name, duration=300, receivers=receivers).replace(
+        "geopackage = true", "geopackage = true\npoint_spacing_m = 2\nperiod_s = 300")
+    (net.parent / "grid.toml").write_text(text)
+    out = run_scenario(load_scenario(net.parent / "grid.toml"), net.parent / "grid",
+                       progress=False).out_dir
+    grid = pd.read_parquet(out / "grid_levels.parquet")
+    layout = NetworkLayout.from_net(net)
+    lanes = layout.network
+    chosen = shapely.MultiLineString([s[:, :2] for s, e in zip(lanes.shapes, lanes.edge_ids,
+                                                               strict=True) if e in ("ab", "bd")])
+    every = shapely.MultiLineString([s[:, :2] for s in lanes.shapes])
+    points = shapely.points(grid[["x_m", "y_m"]].to_numpy())
+    assert (shapely.distance(chosen, points) <= 60 + 1e-6).all()
+    assert (shapely.distance(every, points) > 1.6).all() and len(grid) > 100
+    row = grid[(grid.x_m == 600) & (grid.y_m == 40)]
+    receiver = pd.read_csv(out / "receivers.csv", comment="#").set_index("name")
+    assert row.LAeq_dBA.iloc[0] == pytest.approx(receiver.loc["at_node", "LAeq_dBA"], abs=0.05)
+    # the points 4 m above the nearest road surface (any lane's), as the receiver
+    assert row.z_m.iloc[0] == pytest.approx(receiver.loc["at_node", "z_m"], abs=1e-6)
