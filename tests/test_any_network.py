@@ -599,8 +599,8 @@ def test_a_routes_steepest_grade_and_the_cars_distances_along_their_routes():
 @pytest.mark.sumo
 def test_the_element_emission_of_a_network_is_keyed_as_its_map(run):
     # the element emission's elements are the map's lane elements: the same keys and middles;
-    # its A-weighted octave sum is the map's LWeq within the paper's model's octave weighting
-    # (tests/test_element_emission.py: < 0.4 dB)
+    # its A-weighted octave sum is the map's LWeq (the paper's third octaves go to octaves
+    # that keep the A-weighted energy: hvsumo.octaves.third_octaves_to_octaves)
     from hvsumo.decibel import energetic_sum
     from hvsumo.octaves import octave_a_weighting
     from hvsumo.run.sinks import ELEMENT_BAND_COLUMNS
@@ -616,7 +616,7 @@ def test_the_element_emission_of_a_network_is_keyed_as_its_map(run):
     theirs = source_map[source_map.LWeq_dBA != 0].set_index(keys)
     assert len(ours) == len(theirs) and set(elements.part) == {"rolling", "engine"}
     ours = ours.loc[theirs.index]
-    assert np.abs(ours.LA.to_numpy() - theirs.LWeq_dBA.to_numpy()).max() < 0.4
+    assert np.abs(ours.LA.to_numpy() - theirs.LWeq_dBA.to_numpy()).max() < 0.01
     for c in ("x_m", "y_m", "z_m"):
         np.testing.assert_allclose(ours[c].to_numpy(), theirs[c].to_numpy(), atol=1e-6)
 

@@ -3,10 +3,10 @@ the emitted energy, against the point-source map's emitted energy of the same ru
 
 Both put each vehicle-step's energy L·Δt into the element under its front, so per element and
 period the A-weighted sum over parts and octave bands, 10·lg Σ_s Σ_k 10^((L_W,k + A_k)/10),
-is the map's LWeq_dBA where the emission model is defined per octave band (CNOSSOS-EU: its
-L_WA is that sum, :func:`hvsumo.emission.octave_power_emission`). The paper's model
-(``nord2000``) gives its L_WA from third octaves: the octave sum weighted at the octave centres
-differs from it by up to 0.4 dB (a crawling truck's tyres), which bounds the comparison there.
+is the map's LWeq_dBA: for CNOSSOS-EU its L_WA is that sum
+(:func:`hvsumo.emission.octave_power_emission`); the paper's model (``nord2000``) gives its
+L_WA from third octaves, whose octaves keep the A-weighted energy
+(:func:`hvsumo.octaves.third_octaves_to_octaves`).
 """
 
 import numpy as np
@@ -94,14 +94,14 @@ def test_the_element_emission_is_the_maps_energy_per_element_and_period(tmp_path
 
 
 @pytest.mark.sumo
-def test_the_papers_model_within_the_octave_weighting(tmp_path):
+def test_the_papers_model_per_element_and_period_too(tmp_path):
     elements, source_map = _run(tmp_path, "nord2000")
     keys = ["direction", "source_m"]
     ours = _a_weighted(elements, keys)
     theirs = source_map[source_map.LWeq_dBA != 0].set_index(
         ["period_start_s", *keys]).LWeq_dBA
     difference = ours.loc[theirs.index].to_numpy() - theirs.to_numpy()
-    assert np.abs(difference).max() < 0.4
+    assert np.abs(difference).max() < 0.01  # issue 22's 0.01 dB
 
 
 def test_energy_per_slice_element_and_source():

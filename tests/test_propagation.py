@@ -128,21 +128,31 @@ def test_octave_a_weighting_and_bands():
 
 
 def test_third_octaves_to_octaves():
-    # 50/63/80 Hz at 90 dB each → 90 + 10·lg 3 = 94.77 dB at 63 Hz; 25–40 Hz are dropped
+    # 50/63/80 Hz at 90 dB each, A-weighted −30.2/−26.2/−22.5 dB (IEC 61672-1), weighted back
+    # at the 63 Hz octave's −26.2 dB: 10·lg(10^−0.4 + 1 + 10^0.37) + 90 = 94.98 dB; the 25-40 Hz
+    # bands (−44.7/−39.4/−34.6 dB) count in the 63 Hz octave too
     levels = np.full(27, 90.0)
-    levels[:3] = 200.0
-    assert third_octaves_to_octaves(levels) == pytest.approx(np.full(8, 94.7712), abs=1e-4)
+    expected_63 = 90 + 10 * np.log10(sum(10 ** ((a + 26.2) / 10) for a in
+                                         (-44.7, -39.4, -34.6, -30.2, -26.2, -22.5)))
+    assert third_octaves_to_octaves(levels)[0] == pytest.approx(expected_63, abs=1e-9)
+    # 1 kHz octave: 800/1000/1250 Hz at −0.8/0/+0.6 dB against 0 dB at its centre
+    expected_1k = 90 + 10 * np.log10(10 ** -0.08 + 1 + 10 ** 0.06)
+    assert third_octaves_to_octaves(levels)[4] == pytest.approx(expected_1k, abs=1e-9)
     assert third_octaves_to_octaves(np.zeros((4, 2, 27))).shape == (4, 2, 8)
     with pytest.raises(InputError):
         third_octaves_to_octaves(np.zeros(24))
 
 
-def test_octaves_keep_the_a_weighted_engine_level():
-    # engine spectrum: 111.64 dB(A) over 27 third-octaves; the octaves 63 Hz–8 kHz weighted with
-    # the octave A-weights give 111.63 dB(A) (dropped 25–40 Hz and the coarser weights: 0.013 dB)
+def test_octaves_keep_the_a_weighted_total():
+    # the octaves weighted with the octave A-weights give the third-octave spectrum's L_WA
+    # exactly (engine spectrum: 111.64 dB(A), the paper's Eq. 2; and random spectra)
     spectrum = engine_noise_spectrum()
     octave_total = energetic_sum(third_octaves_to_octaves(spectrum) + octave_a_weighting())
-    assert octave_total == pytest.approx(a_weighted_total(spectrum), abs=0.05)
+    assert octave_total == pytest.approx(a_weighted_total(spectrum), abs=1e-9)
+    random = np.random.default_rng(3).uniform(40, 110, (50, 27))
+    np.testing.assert_allclose(
+        energetic_sum(third_octaves_to_octaves(random) + octave_a_weighting(), axis=-1),
+        a_weighted_total(random), atol=1e-9)
 
 
 def test_tnm_reference_level_is_recovered_over_hard_ground():

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from hvsumo.decibel import energetic_sum, to_energy, to_level
 from hvsumo.emission.tables import data_table
-from hvsumo.octaves import N_BANDS, N_THIRD_OCTAVES
+from hvsumo.octaves import N_BANDS, third_octave_weights
 
 #: Nord2000 reference speed v_ref = 70 km/h [m/s].
 REFERENCE_SPEED = 70.0 / 3.6
@@ -134,7 +134,8 @@ def _slope_groups(category: int, part: str, octaves: bool) -> tuple[np.ndarray, 
     the same sum, with one power per distinct slope instead of one per band (2 for category 3
     propulsion, 21 for rolling). With *octaves* False, w_i is the A-weighting 10^(A_i/10) and
     C_g a scalar (the A-weighted total); with *octaves* True, w_i selects the octave band of
-    third octave i (:func:`~hvsumo.octaves.third_octaves_to_octaves`) and C_g has shape (8,).
+    third octave i in each octave (:func:`~hvsumo.octaves.third_octave_weights`: the
+    octaves of :func:`~hvsumo.octaves.third_octaves_to_octaves`) and C_g has shape (8,).
     Returns (b_g, C_g).
     """
     a_r, b_r, a_p, b_p = _coefficients(category)
@@ -143,8 +144,7 @@ def _slope_groups(category: int, part: str, octaves: bool) -> tuple[np.ndarray, 
     if not octaves:
         return slopes, np.bincount(group, weights=to_energy(a + _a_weighting()))
     weights = np.zeros((len(slopes), N_BANDS))
-    kept = np.arange(N_THIRD_OCTAVES - 3 * N_BANDS, N_THIRD_OCTAVES)  # 50 Hz … 10 kHz
-    np.add.at(weights, (group[kept], np.arange(len(kept)) // 3), to_energy(a[kept]))
+    np.add.at(weights, group, to_energy(a)[:, None] * third_octave_weights())
     return slopes, weights
 
 

@@ -47,8 +47,9 @@ GeoJSON's ``crs`` member), ``.csv`` (no geometry), ``.shp``, ``.dbf``, ``.fgb``,
 The energy is kept: per element and period, 10·lg Σ over its parts and bands of
 10^((HZ_f + A_f)/10), with NoiseModelling's octave A-weighting (the same as
 :func:`hvsumo.octaves.octave_a_weighting`), is the element's ``LWeq_dBA`` in
-``point_source_map.csv`` where the emission model is per octave band (CNOSSOS-EU); the paper's
-third-octave model is within its octave weighting of it (:mod:`hvsumo.element_emission`).
+``point_source_map.csv``: CNOSSOS-EU is defined per octave band, and the paper's third-octave
+model reaches the octaves through :func:`hvsumo.octaves.third_octaves_to_octaves`, which keeps
+the A-weighted energy.
 """
 
 from __future__ import annotations
