@@ -2,8 +2,9 @@
 
 Drawing the paper's figures, the maps and the receivers' figures takes seconds of matplotlib,
 which the run's own process would otherwise spend after its passes. :class:`FigureProcess`
-starts :data:`FIGURE_WORKERS` children (:func:`hvsumo.processes.start_child`) as the run
-starts, which import matplotlib and pandas while SUMO steps. Each job goes to the first child
+starts a child (:func:`hvsumo.processes.start_child`) as the run starts, which imports
+matplotlib and pandas while SUMO steps, and more (up to :data:`FIGURE_WORKERS`) when SUMO has
+stopped stepping. Each job goes to the first child
 that is free (it asks for one by a byte on its stdout), so after the passes the figures are
 drawn on both cores while the run writes its tables and GeoPackage; :meth:`FigureProcess.submit`
 never waits for a child (a thread per child feeds it). Figure 1 (it needs nothing of the run)
@@ -43,22 +44,35 @@ READY = b"r"
 
 class FigureProcess:
     """The figure children of a run; *work_dir* holds their result files. A context manager
-    (its exit ends the children, dropping what was not drawn)."""
+    (its exit ends the children, dropping what was not drawn).
 
-    def __init__(self, work_dir: Path, workers: int = FIGURE_WORKERS):
+    It starts with one child, which imports matplotlib and draws Figure 1 while SUMO steps;
+    :meth:`add_workers` starts the others once SUMO has stopped stepping (their imports would
+    compete with it for the cores), so that they are ready when the passes end.
+    """
+
+    def __init__(self, work_dir: Path):
         work_dir.mkdir(parents=True, exist_ok=True)
+        self._dir = work_dir
         self._jobs: queue.Queue = queue.Queue()
         self._submitted = 0
-        self._results = [work_dir / f"figures_result_{k}.pickle" for k in range(workers)]
-        self._children, self._feeders = [], []
-        for path in self._results:
-            path.unlink(missing_ok=True)
-            child = start_child(CHILD_CODE, str(path), stdin=subprocess.PIPE,
-                                stdout=subprocess.PIPE)
-            feeder = threading.Thread(target=self._feed, args=(child,), daemon=True)
-            feeder.start()
-            self._children.append(child)
-            self._feeders.append(feeder)
+        self._results, self._children, self._feeders = [], [], []
+        self._start_child()
+
+    def _start_child(self) -> None:
+        path = self._dir / f"figures_result_{len(self._children)}.pickle"
+        path.unlink(missing_ok=True)
+        child = start_child(CHILD_CODE, str(path), stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        feeder = threading.Thread(target=self._feed, args=(child,), daemon=True)
+        feeder.start()
+        self._results.append(path)
+        self._children.append(child)
+        self._feeders.append(feeder)
+
+    def add_workers(self, workers: int = FIGURE_WORKERS) -> None:
+        """Start children up to *workers* in all (:data:`FIGURE_WORKERS`)."""
+        while len(self._children) < workers:
+            self._start_child()
 
     def _feed(self, child: subprocess.Popen) -> None:
         """(A thread per child.) Each time *child* asks, hand it the next job; at the end of

@@ -680,6 +680,11 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                     "element_emission": ELEMENT_EMISSION_FILE},
     }
     drawing = spec.figures and not partial
+    if drawing and not (scenario.receiver_grids or scenario.facade_receivers):
+        # the figures are what the run waits for after its passes: more processes for them
+        # (started now: their imports would slow SUMO's stepping and the passes); with noise
+        # maps this process computes them for longer than one figures' process draws
+        figures.add_workers()
     profile = scenario_profile(scenario, layout) if layout.corridor and (
         reference_trucks or sinks.receivers) else None
     # the lane elements' centre lines, for the map on the plan and the GeoPackage
