@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from hvsumo.decibel import to_level
 from hvsumo.errors import InputError
+from hvsumo.grouping import period_index
 from hvsumo.octaves import N_BANDS
 
 #: The parts of a vehicle's emission, in the order of the sources' ``part`` codes.
@@ -87,10 +88,7 @@ class ElementEmission:
         self._covered_s = np.pad(self._covered_s, (0, rows - have))
 
     def _slices(self, time_s: np.ndarray) -> np.ndarray:
-        t = np.asarray(time_s, float)
-        if not (np.isfinite(t).all() and (t >= 0).all()):
-            raise ValueError("time_s must be finite and ≥ 0 s")
-        return np.floor(t / self.period_s).astype(np.int64)
+        return period_index(time_s, self.period_s)
 
     def add(self, step_times: ArrayLike, step_s: float, time_s: ArrayLike, element: ArrayLike,
             source: ArrayLike, power_w: ArrayLike) -> None:

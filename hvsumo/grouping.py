@@ -56,3 +56,25 @@ class VehicleCodes:
         """The code of each id, −1 for an id not seen."""
         code = self._code
         return np.fromiter((code.get(v, -1) for v in ids), np.intp, len(ids))
+
+
+def period_index(time_s: ArrayLike, period_s: float) -> np.ndarray:
+    """The period of each time, floor(t / period_s): 0 for [0, period_s), 1 for the next …
+
+    Parameters
+    ----------
+    time_s : array_like
+        Times [s], finite and ≥ 0.
+    period_s : float
+        Length of a period [s], > 0.
+
+    Raises
+    ------
+    ValueError
+        If a time is not finite or negative.
+    """
+    t = np.asarray(time_s, float)
+    if not (np.isfinite(t).all() and (t >= 0).all()):
+        raise ValueError("time_s must be finite and ≥ 0 s")
+    return np.floor(t / period_s).astype(np.int64)
+

@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 
 from hvsumo.decibel import to_energy, to_level
 from hvsumo.errors import InputError
-from hvsumo.grouping import VehicleCodes, reduce_into
+from hvsumo.grouping import VehicleCodes, period_index, reduce_into
 
 #: Values interpolated at each crossed source by default.
 DEFAULT_VALUE_COLUMNS = ("speed_kmh", "grade_pct", "rolling_dBA", "engine_dBA", "total_dBA")
@@ -371,10 +371,7 @@ class PointSourceMap:
         self._covered_s = np.pad(self._covered_s, (0, rows - have))
 
     def _periods(self, time_s: np.ndarray) -> np.ndarray:
-        t = np.asarray(time_s, float)
-        if not (np.isfinite(t).all() and (t >= 0).all()):
-            raise ValueError("time_s must be finite and ≥ 0 s")
-        return np.floor(t / self.period_s).astype(np.int64)
+        return period_index(time_s, self.period_s)
 
     def add_dwell(self, step_times: ArrayLike, step_s: float, time_s: ArrayLike,
                   chainage_m: ArrayLike, vehicle_type: ArrayLike, heavy: ArrayLike,

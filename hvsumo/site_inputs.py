@@ -203,43 +203,40 @@ def barriers_from_tables(tables, source: str) -> tuple[BarrierSpec, ...]:
     return tuple(out)
 
 
+def _polygon_tables(tables, kind: str, keys: set, polygon: str, value: str, what: str,
+                    read_value, make, source: str) -> tuple:
+    """The ``[[<kind>]]`` tables of polygons with one value each: ``make(where, name, ring,
+    read_value(...))`` per table, its *polygon* key a closed ring of ≥ 3 points (*what* names
+    it in errors), its *value* key required."""
+    if not isinstance(tables, list):
+        raise InputError(f"{kind}: expected [[{kind}]] tables", source)
+    out = []
+    for i, item in enumerate(tables):
+        where = f"{kind}[{i}]"
+        t = _table(item, where, source, keys)
+        for key in (polygon, value):
+            if key not in t:
+                raise _err(f"{where}.{key}", f"missing; {what} needs {polygon} and {value}",
+                           source)
+        ring = polygon_ring(_points(t[polygon], f"{where}.{polygon}", source, 3,
+                                    f"a {polygon.removesuffix('_m')}"), f"{where}.{polygon}",
+                            source)
+        out.append(make(where, _name(t, where, f"{kind.removesuffix('s')}_{i + 1}", source),
+                        ring, read_value(t[value], f"{where}.{value}", source)))
+    return tuple(out)
+
+
 def buildings_from_tables(tables, source: str) -> tuple[BuildingSpec, ...]:
     """The ``[[buildings]]`` tables (module notes)."""
-    if not isinstance(tables, list):
-        raise InputError("buildings: expected [[buildings]] tables", source)
-    out = []
-    for i, value in enumerate(tables):
-        where = f"buildings[{i}]"
-        t = _table(value, where, source, BUILDING_KEYS)
-        for key in ("footprint_m", "height_m"):
-            if key not in t:
-                raise _err(f"{where}.{key}", "missing; a building needs footprint_m and "
-                           "height_m", source)
-        ring = polygon_ring(_points(t["footprint_m"], f"{where}.footprint_m", source, 3,
-                                    "a footprint"), f"{where}.footprint_m", source)
-        out.append(BuildingSpec(where, _name(t, where, f"building_{i + 1}", source), ring,
-                                _height(t["height_m"], f"{where}.height_m", source)))
-    return tuple(out)
+    return _polygon_tables(tables, "buildings", BUILDING_KEYS, "footprint_m", "height_m",
+                           "a building", _height, BuildingSpec, source)
 
 
 def ground_areas_from_tables(tables, source: str) -> tuple[GroundAreaSpec, ...]:
     """The ``[[ground_areas]]`` tables (module notes)."""
-    if not isinstance(tables, list):
-        raise InputError("ground_areas: expected [[ground_areas]] tables", source)
-    out = []
-    for i, value in enumerate(tables):
-        where = f"ground_areas[{i}]"
-        t = _table(value, where, source, GROUND_AREA_KEYS)
-        for key in ("polygon_m", "ground_factor"):
-            if key not in t:
-                raise _err(f"{where}.{key}", "missing; a ground area needs polygon_m and "
-                           "ground_factor", source)
-        ring = polygon_ring(_points(t["polygon_m"], f"{where}.polygon_m", source, 3,
-                                    "a polygon"), f"{where}.polygon_m", source)
-        out.append(GroundAreaSpec(where, _name(t, where, f"ground_area_{i + 1}", source), ring,
-                                  _ground_factor(t["ground_factor"], f"{where}.ground_factor",
-                                                 source)))
-    return tuple(out)
+    return _polygon_tables(tables, "ground_areas", GROUND_AREA_KEYS, "polygon_m",
+                           "ground_factor", "a ground area", _ground_factor, GroundAreaSpec,
+                           source)
 
 
 # --- GIS files ----------------------------------------------------------------------------------
