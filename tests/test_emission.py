@@ -126,10 +126,11 @@ def test_levels_are_the_a_weighted_sums_of_the_spectra():
             a_weighted_total(propulsion_noise_spectrum(v, category)), atol=1e-10)
 
 
-def test_octave_sound_power_is_the_octave_sum_of_the_third_octave_bands():
-    # octave_sound_power is vehicle_levels' spectrum summed to octaves (each octave the energy
-    # sum of its three third octaves, octaves.third_octaves_to_octaves), rolling and engine
-    # apart: full throttle, part load, a light vehicle, a loud engine brake, a crawl at 1 m/s
+def test_octave_sound_power_is_the_octaves_of_the_third_octave_bands():
+    # octave_sound_power is vehicle_levels' spectrum taken to octaves (each octave its thirds'
+    # A-weighted power weighted back at its centre, octaves.third_octaves_to_octaves), rolling
+    # and engine apart: full throttle, part load, a light vehicle, a loud engine brake, a crawl
+    # at 1 m/s
     from hvsumo.decibel import to_level
     from hvsumo.emission import octave_sound_power, vehicle_levels
     from hvsumo.octaves import third_octaves_to_octaves

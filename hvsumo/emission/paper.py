@@ -130,9 +130,9 @@ def octave_sound_power(speed, heavy, axles, engine_load, engine_brake_db=None):
 
     The octave-band form of :func:`vehicle_levels` (same models, same engine-load
     interpolation, same engine brake), for propagation (:mod:`hvsumo.run.receivers`): each octave
-    is the energetic sum of its three third octaves
-    (:func:`~hvsumo.octaves.third_octaves_to_octaves`), computed without forming the 27 bands
-    (grouped by slope, as :func:`rolling_noise_level`).
+    is its third octaves' A-weighted power weighted back at its centre, so that the octaves keep
+    the A-weighted total (:func:`~hvsumo.octaves.third_octaves_to_octaves`), computed without
+    forming the 27 bands (grouped by slope, as :func:`rolling_noise_level`).
 
     Parameters
     ----------

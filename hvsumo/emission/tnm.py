@@ -51,7 +51,8 @@ def engine_noise_spectrum() -> np.ndarray:
 @cache
 def engine_octave_power() -> np.ndarray:
     """:func:`engine_noise_spectrum` per octave band 63 Hz – 8 kHz as a power [pW], shape (8,),
-    read-only (each octave the energetic sum of its three third octaves)."""
+    read-only (each octave its third octaves' A-weighted power weighted back at its centre:
+    :func:`~hvsumo.octaves.third_octaves_to_octaves`)."""
     power = to_energy(third_octaves_to_octaves(engine_noise_spectrum()))
     power.flags.writeable = False
     return power
