@@ -34,6 +34,7 @@ from hvsumo.sumo_inputs import (
     TruckSelection,
     read_sumocfg,
 )
+from hvsumo.toml_table import TomlTable, array_of_tables
 
 #: Bundled scenarios, and the paper's case run by default (in a source checkout or a wheel:
 #: :mod:`hvsumo.bundled`).
@@ -291,61 +292,6 @@ class Scenario:
             raise InputError(f"truck_type '{type_id}' is not a [trucks] table of the scenario"
                              f"{near_match(type_id, self.trucks)}", str(self.path))
         return replace(self, trucks={**self.trucks, type_id: spec})
-
-
-class TomlTable:
-    """A TOML table being read: typed getters that name file and key, and a check for unknowns.
-
-    With *keys* (every key the table may hold) an unknown key is reported at once, before any
-    missing or wrong value, so that a typo is named as the typo
-    (``scenario.durration_s: unknown key (did you mean 'duration_s'?)``), not as the key it
-    misses.
-    """
-
-    def __init__(self, data: dict, where: str, source: str, keys: set[str] | None = None):
-        if not isinstance(data, dict):
-            raise InputError(f"[{where}]: expected a table, got {type(data).__name__}", source)
-        self.data, self.where, self.source, self.used = data, where, source, set()
-        if keys is not None:
-            self.finish(keys)
-
-    def _err(self, key: str, message: str) -> InputError:
-        return InputError(f"{self.where}.{key}: {message}", self.source)
-
-    def get(self, key: str, kind: type | tuple, default: Any = ..., check=None, expect=""):
-        self.used.add(key)
-        if key not in self.data:
-            if default is ...:
-                typo = [k for k in self.data if k not in self.used and near_match(k, [key])]
-                if typo:
-                    raise self._err(typo[0], f"unknown key{near_match(typo[0], [key])}")
-                raise self._err(key, f"missing; expected {expect or _kind_name(kind)}")
-            return default
-        value = self.data[key]
-        kinds = kind if isinstance(kind, tuple) else (kind,)
-        ok = isinstance(value, kinds) and not (isinstance(value, bool) and bool not in kinds)
-        if float in kinds and isinstance(value, int) and not isinstance(value, bool):
-            ok, value = True, value if int in kinds else float(value)
-        if not ok:
-            raise self._err(key, f"expected {expect or _kind_name(kind)}, got {value!r}")
-        if isinstance(value, float) and not math.isfinite(value):
-            raise self._err(key, f"expected a finite number, got {value!r}")
-        if check is not None and not check(value):
-            raise self._err(key, f"expected {expect}, got {value!r}")
-        return value
-
-    def finish(self, allowed: set[str] | None = None):
-        allowed = self.used if allowed is None else allowed | self.used
-        for key in self.data:
-            if key not in allowed:
-                raise self._err(key, f"unknown key{near_match(key, allowed)}")
-
-
-def _kind_name(kind) -> str:
-    kinds = kind if isinstance(kind, tuple) else (kind,)
-    names = {str: "a string", int: "an integer", float: "a number", bool: "true or false",
-             dict: "a table", list: "an array"}
-    return " or ".join(names.get(k, k.__name__) for k in kinds)
 
 
 def resolve_file(base: Path, value: str, what: str, source: str, key: str) -> Path:
@@ -726,10 +672,8 @@ def _is_ground(value) -> bool:
 
 def _receiver_grids(tables, source: str) -> tuple[ReceiverGrid, ...]:
     """The ``[[receiver_grids]]`` tables (:class:`ReceiverGrid`), validated; unique names."""
-    if not isinstance(tables, list):
-        raise InputError("receiver_grids: expected [[receiver_grids]] tables", source)
     out = []
-    for i, table in enumerate(tables):
+    for i, table in enumerate(array_of_tables(tables, "receiver_grids", source)):
         g = TomlTable(table, f"receiver_grids[{i}]", source, RECEIVER_GRID_KEYS)
         name = g.get("name", str, check=lambda v: bool(v) and v.isidentifier(),
                      expect="a name of letters, digits and _")
@@ -768,10 +712,8 @@ def _receiver_grids(tables, source: str) -> tuple[ReceiverGrid, ...]:
 
 def _facade_receivers(tables, source: str) -> tuple[FacadeReceivers, ...]:
     """The ``[[facade_receivers]]`` tables (:class:`FacadeReceivers`), validated."""
-    if not isinstance(tables, list):
-        raise InputError("facade_receivers: expected [[facade_receivers]] tables", source)
     out = []
-    for i, table in enumerate(tables):
+    for i, table in enumerate(array_of_tables(tables, "facade_receivers", source)):
         f = TomlTable(table, f"facade_receivers[{i}]", source, FACADE_KEYS)
         out.append(FacadeReceivers(
             f.get("name", str, check=bool, expect="a non-empty string"),
@@ -798,9 +740,8 @@ def _check_slices(period_s: float, start_clock_s: float, source: str) -> None:
 def _receivers(tables, lines, source: str) -> tuple[Receiver, ...]:
     """The ``[[receivers]]`` tables (along the road, or by x_m, y_m, z_m) and the receivers of
     the ``[[receiver_lines]]`` (one per offset, named ``<line>_<offset>m``); unique names."""
-    for key, value in (("receivers", tables), ("receiver_lines", lines)):
-        if not isinstance(value, list):
-            raise InputError(f"{key}: expected [[{key}]] tables", source)
+    array_of_tables(tables, "receivers", source)
+    array_of_tables(lines, "receiver_lines", source)
     out = []
     for i, table in enumerate(tables):
         r = TomlTable(table, f"receivers[{i}]", source, RECEIVER_KEYS)

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from hvsumo.errors import InputError, describe, near_match
+from hvsumo.toml_table import TomlTable, array_of_tables
 
 #: The keys of a ``[[barriers]]`` table.
 BARRIER_KEYS = {"name", "xy_m", "height_m", "top_z_m", "from_chainage_m", "to_chainage_m",
@@ -135,10 +136,7 @@ def polygon_ring(xy: np.ndarray, where: str, source: str) -> tuple[tuple[float, 
 def _table(value, where: str, source: str, keys: set[str]) -> dict:
     if not isinstance(value, dict):
         raise _err(where, "expected a table", source)
-    for key in value:
-        if key not in keys:
-            raise _err(f"{where}.{key}", f"unknown key{near_match(key, keys)}", source)
-    return value
+    return TomlTable(value, where, source, keys).data  # (its unknown keys named)
 
 
 def _name(t: dict, where: str, default: str, source: str) -> str:
@@ -150,10 +148,8 @@ def _name(t: dict, where: str, default: str, source: str) -> str:
 
 def barriers_from_tables(tables, source: str) -> tuple[BarrierSpec, ...]:
     """The ``[[barriers]]`` tables (module notes)."""
-    if not isinstance(tables, list):
-        raise InputError("barriers: expected [[barriers]] tables", source)
     out = []
-    for i, value in enumerate(tables):
+    for i, value in enumerate(array_of_tables(tables, "barriers", source)):
         where = f"barriers[{i}]"
         t = _table(value, where, source, BARRIER_KEYS)
         name = _name(t, where, f"barrier_{i + 1}", source)
@@ -208,10 +204,8 @@ def _polygon_tables(tables, kind: str, keys: set, polygon: str, value: str, what
     """The ``[[<kind>]]`` tables of polygons with one value each: ``make(where, name, ring,
     read_value(...))`` per table, its *polygon* key a closed ring of ≥ 3 points (*what* names
     it in errors), its *value* key required."""
-    if not isinstance(tables, list):
-        raise InputError(f"{kind}: expected [[{kind}]] tables", source)
     out = []
-    for i, item in enumerate(tables):
+    for i, item in enumerate(array_of_tables(tables, kind, source)):
         where = f"{kind}[{i}]"
         t = _table(item, where, source, keys)
         for key in (polygon, value):

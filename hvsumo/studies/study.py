@@ -72,12 +72,12 @@ from hvsumo.errors import InputError, near_match
 from hvsumo.fleet import PRESETS, preset
 from hvsumo.profile import GradeProfile
 from hvsumo.scenario import (
-    TomlTable,
     emission_spec,
     load_scenario,
     resolve_file,
     truck_from_table,
 )
+from hvsumo.toml_table import TomlTable
 
 #: Study modes: the vectorised profile solver, or one SUMO run per member and seed.
 MODES = ("analytic", "sumo")
