@@ -8,6 +8,7 @@ Bad input ends with one line on stderr naming the file, key and what was expecte
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from pathlib import Path
@@ -71,7 +72,8 @@ def _run(args) -> int:
     if args.bands:
         scenario = replace(scenario, output=replace(scenario.output, bands=True))
     result = run_scenario(scenario, args.out, trucks=args.trucks, gui=args.gui,
-                          progress=False if args.no_progress else None)
+                          progress=False if args.no_progress else None,
+                          step_child=None if args.gui else args.step_child)
     s = result.summary
     print(f"{scenario.name} ({s['trucks']} trucks, seed {s['seed']}): {s['simulated_s']:.0f} s "
           f"simulated in {s['wall_s']:.1f} s, {s['vehicles']['seen']} vehicles, "
@@ -363,8 +365,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``hvsumo`` console script; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    """Entry point of the ``hvsumo`` console script; returns the exit status.
+
+    ``hvsumo run`` starts SUMO's stepping process first
+    (:class:`~hvsumo.sumo.stepping.StepChild`): its imports, about half a second, then overlap
+    this process's (it ends unused if the run is refused before SUMO starts)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    with contextlib.ExitStack() as stack:
+        step_child = None
+        if argv[:1] == ["run"] and not {"--gui", "-h", "--help"} & set(argv):
+            from hvsumo.sumo.stepping import StepChild
+
+            step_child = stack.enter_context(StepChild())
+        args = build_parser().parse_args(argv)
+        args.step_child = step_child
+        return _main(args)
+
+
+def _main(args) -> int:
     try:
         return args.func(args)
     except (InputError, SimulationError) as err:

@@ -1,5 +1,7 @@
 """The figures' child process (hvsumo.run.figure_process): what it draws, raises, how it ends."""
 
+import os
+import threading
 import time
 
 import pandas as pd
@@ -35,3 +37,27 @@ def test_without_figures_it_ends_by_itself(tmp_path):
     begin = time.perf_counter()
     figures.close()
     assert figures.returncode == 0 and time.perf_counter() - begin < 30
+
+
+def test_more_children_start_once_the_first_is_idle_and_draw_when_told(tmp_path):
+    # the run's second figures' process: started while SUMO steps, once this process's
+    # imports (the `after` thread) and Figure 1 are done; it draws from draw_on_all on (after
+    # the passes). Every job is drawn, its result in the order submitted.
+    with FigureProcess(tmp_path) as figures:
+        figures.submit(os.getpid)  # (Figure 1)
+        gate = threading.Event()
+        imports = threading.Thread(target=gate.wait)
+        imports.start()
+        figures.add_workers(2, after=imports)
+        time.sleep(1.0)
+        assert figures.workers == 1  # waits for the imports
+        gate.set()
+        begin = time.perf_counter()
+        while figures.workers < 2 and time.perf_counter() - begin < 30:
+            time.sleep(0.05)
+        assert figures.workers == 2
+        figures.draw_on_all()
+        for _ in range(6):
+            figures.submit(os.getpid)
+        pids = figures.result()
+    assert len(pids) == 7 and all(isinstance(p, int) for p in pids)

@@ -3,8 +3,9 @@
 Drawing the paper's figures, the maps and the receivers' figures takes seconds of matplotlib,
 which the run's own process would otherwise spend after its passes. :class:`FigureProcess`
 starts a child (:func:`hvsumo.processes.start_child`) as the run starts, which imports
-matplotlib and pandas while SUMO steps, and more (up to :data:`FIGURE_WORKERS`) when SUMO has
-stopped stepping. Each job goes to the first child
+matplotlib and pandas while SUMO steps, and more (up to :data:`FIGURE_WORKERS`) once the first
+has drawn what it was given (:meth:`FigureProcess.add_workers`: while SUMO steps, the core that
+SUMO leaves is then free). Each job goes to the first child
 that is free (it asks for one by a byte on its stdout), so after the passes the figures are
 drawn on both cores while the run writes its tables and GeoPackage; :meth:`FigureProcess.submit`
 never waits for a child (a thread per child feeds it). Figure 1 (it needs nothing of the run)
@@ -47,8 +48,9 @@ class FigureProcess:
     (its exit ends the children, dropping what was not drawn).
 
     It starts with one child, which imports matplotlib and draws Figure 1 while SUMO steps;
-    :meth:`add_workers` starts the others once SUMO has stopped stepping (their imports would
-    compete with it for the cores), so that they are ready when the passes end.
+    :meth:`add_workers` starts the others, at once or once the first child is idle and a
+    given thread has ended (their imports would otherwise compete for the cores), so that
+    they are ready when the passes end.
     """
 
     def __init__(self, work_dir: Path):
@@ -57,28 +59,66 @@ class FigureProcess:
         self._jobs: queue.Queue = queue.Queue()
         self._submitted = 0
         self._results, self._children, self._feeders = [], [], []
+        self._lock = threading.Lock()     # the children's lists, between add_workers and result
+        self._closing = False
+        self._idle = threading.Event()    # the first child waits for a job
+        self._all_draw = threading.Event()  # every child takes jobs, not only the first
+        self._adding: threading.Thread | None = None
         self._start_child()
 
     def _start_child(self) -> None:
         path = self._dir / f"figures_result_{len(self._children)}.pickle"
         path.unlink(missing_ok=True)
         child = start_child(CHILD_CODE, str(path), stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-        feeder = threading.Thread(target=self._feed, args=(child,), daemon=True)
-        feeder.start()
+        feeder = threading.Thread(target=self._feed, args=(child, not self._children),
+                                  daemon=True)
         self._results.append(path)
         self._children.append(child)
         self._feeders.append(feeder)
+        feeder.start()
 
-    def add_workers(self, workers: int = FIGURE_WORKERS) -> None:
-        """Start children up to *workers* in all (:data:`FIGURE_WORKERS`)."""
-        while len(self._children) < workers:
-            self._start_child()
+    def add_workers(self, workers: int = FIGURE_WORKERS,
+                    after: threading.Thread | None = None) -> None:
+        """Start children up to *workers* in all (:data:`FIGURE_WORKERS`), from a thread, once
+        *after* (if given) has ended and the first child has drawn every job submitted so far
+        (none once :meth:`result` or :meth:`close` has been called). They take jobs from
+        :meth:`draw_on_all` on."""
+        def when_idle() -> None:
+            if after is not None:
+                after.join()
+            self._idle.wait()
+            with self._lock:
+                while len(self._children) < workers and not self._closing:
+                    self._start_child()
 
-    def _feed(self, child: subprocess.Popen) -> None:
+        self._adding = threading.Thread(target=when_idle, name="hvsumo figures", daemon=True)
+        self._adding.start()
+
+    def draw_on_all(self) -> None:
+        """From now on every child takes jobs. Until then only the first does; the others,
+        started by :meth:`add_workers`, wait ready while the run's own work (its passes)
+        takes the other core."""
+        self._all_draw.set()
+
+    def _stop_adding(self) -> None:
+        """No more children (a waiting :meth:`add_workers` thread gives up), and every child
+        takes jobs."""
+        with self._lock:
+            self._closing = True
+        self._idle.set()
+        self._all_draw.set()
+
+    def _feed(self, child: subprocess.Popen, first: bool) -> None:
         """(A thread per child.) Each time *child* asks, hand it the next job; at the end of
-        the jobs (None), close its stdin. A child that died leaves its jobs to the others."""
+        the jobs (None), close its stdin. A child that died leaves its jobs to the others.
+        The *first* child's feeder tells when it waits with no job left; the others wait for
+        :meth:`draw_on_all`."""
+        if not first:
+            self._all_draw.wait()
         with contextlib.suppress(BrokenPipeError, OSError, ValueError):
             while child.stdout.read(1) == READY:
+                if first and self._jobs.empty():
+                    self._idle.set()
                 job = self._jobs.get()
                 if job is None:
                     self._jobs.put(None)  # for the other children
@@ -105,6 +145,7 @@ class FigureProcess:
         SimulationError
             If drawing failed otherwise, or a child ended without a result.
         """
+        self._stop_adding()
         self._jobs.put(None)
         for child, feeder in zip(self._children, self._feeders, strict=True):
             feeder.join()
@@ -119,12 +160,18 @@ class FigureProcess:
         return [drawn[k] for k in range(self._submitted)]
 
     @property
+    def workers(self) -> int:
+        """The children started so far."""
+        return len(self._children)
+
+    @property
     def returncode(self) -> int | None:
         """The children's largest exit status, None while one runs."""
         codes = [child.poll() for child in self._children]
         return None if None in codes else max(codes)
 
     def close(self) -> None:
+        self._stop_adding()
         self._jobs.put(None)
         for child in self._children:
             end_child(child)  # no figures: a child ends after its imports

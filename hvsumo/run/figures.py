@@ -18,7 +18,8 @@ if TYPE_CHECKING:
     import pandas as pd
 
 #: The paper's figures: drawn into ``sumo/`` (Figure 1 while SUMO steps, Figures 2-3 after the
-#: passes), then moved beside the rest.
+#: passes, or during them on a network that is not one road: :mod:`hvsumo.run.figure_jobs`),
+#: then moved beside the rest.
 FIGURE_1, FIGURE_2, FIGURE_3 = ("fig1_levels_vs_speed.png", "fig2_grade_speed.png",
                                 "fig3_contributions.png")
 
@@ -78,14 +79,14 @@ def write_receiver_lines(out: Path, scenario: Scenario, receivers: pd.DataFrame,
         title=scenario.name, metadata=metadata, note=note, barriers=barriers).name]
 
 
-def draw_figure_1(path: Path, scenario: Scenario, metadata: dict[str, str]) -> Path:
-    """The paper's Figure 1 (levels against speed) for the scenario's first truck type's axles
-    (9 without trucks)."""
+def draw_figure_1(directory: Path, scenario: Scenario, metadata: dict[str, str]) -> list:
+    """The paper's Figure 1 (levels against speed, :data:`FIGURE_1` in *directory*) for the
+    scenario's first truck type's axles (9 without trucks)."""
     from hvsumo import plots
 
     first_type = next(iter(scenario.trucks), None)
     axles = scenario.trucks[first_type].axles if first_type else 9
-    return plots.figure_levels_vs_speed(path, axles, metadata=metadata)
+    return [plots.figure_levels_vs_speed(directory / FIGURE_1, axles, metadata=metadata).name]
 
 
 def write_paper_figures(directory: Path, scenario: Scenario, profile: GradeProfile | None,
@@ -125,13 +126,6 @@ def route_figure_names(type_id: str, first: bool) -> tuple[str, str]:
         return FIGURE_2, FIGURE_3
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in type_id)
     return tuple(name.replace(".png", f"_{safe}.png") for name in (FIGURE_2, FIGURE_3))
-
-
-def route_figure_types(traces: dict[str, pd.DataFrame],
-                       reference_trucks: dict[str, pd.DataFrame]) -> list[str]:
-    """The truck types that get Figures 2-3 along their own route: those whose first truck
-    crossed at least two point sources."""
-    return [t for t in traces if len(reference_trucks.get(t, ())) >= 2]
 
 
 def write_route_figures(directory: Path, scenario: Scenario, type_id: str, trace: pd.DataFrame,

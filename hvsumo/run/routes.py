@@ -111,35 +111,44 @@ class RouteReferences:
             **{c: crossed[c][at] for c in CROSSING_VALUES},
             "dominant": np.where(crossed["dominant"][at], "engine", "rolling")}))
 
+    def trace(self, type_id: str) -> pd.DataFrame | None:
+        """The trace of *type_id*'s first vehicle, by time, with ``route_m`` (the distance along
+        its route [m], :func:`distance_along_route`); None without one."""
+        vid = self.reference.get(type_id)
+        if vid is None or not self._steps:
+            return None
+        self._steps = [pd.concat(self._steps, ignore_index=True)]  # (once per call: small)
+        kept = self._steps[0]
+        df = kept[kept.vehicle_id == vid].sort_values("time_s", kind="stable", ignore_index=True)
+        if not len(df):
+            return None
+        df.insert(1, "route_m", distance_along_route(
+            df.time_s.to_numpy(), df.edge.to_numpy(), df.pos_m.to_numpy(),
+            df.speed_kmh.to_numpy() / 3.6))
+        return df
+
+    def crossed(self, type_id: str, trace: pd.DataFrame) -> pd.DataFrame | None:
+        """The point sources *type_id*'s first vehicle crossed, by time, with ``route_m``
+        (where along its route it crossed each, interpolated in its *trace* by time); None
+        without one."""
+        if not self._crossed:
+            return None
+        self._crossed = [pd.concat(self._crossed, ignore_index=True)]
+        kept = self._crossed[0]
+        df = kept[kept.vehicle_id == self.reference[type_id]].sort_values(
+            "time_s", kind="stable", ignore_index=True)
+        if not len(df):
+            return None
+        df.insert(1, "route_m", np.interp(df.time_s, trace.time_s, trace.route_m))
+        return df
+
     def traces(self) -> dict[str, pd.DataFrame]:
-        """Truck type → its first vehicle's trace, by time, with ``route_m`` (the distance
-        along its route [m], :func:`distance_along_route`)."""
-        if not self._steps:
-            return {}
-        kept = pd.concat(self._steps, ignore_index=True)
-        out = {}
-        for type_id, vid in self.reference.items():
-            df = kept[kept.vehicle_id == vid].sort_values("time_s", kind="stable",
-                                                          ignore_index=True)
-            if len(df):
-                df.insert(1, "route_m", distance_along_route(
-                    df.time_s.to_numpy(), df.edge.to_numpy(), df.pos_m.to_numpy(),
-                    df.speed_kmh.to_numpy() / 3.6))
-                out[type_id] = df
-        return out
+        """Truck type → its first vehicle's :meth:`trace`."""
+        found = {t: self.trace(t) for t in self.reference}
+        return {t: df for t, df in found.items() if df is not None}
 
     def trucks(self, traces: dict[str, pd.DataFrame] | None = None) -> dict[str, pd.DataFrame]:
-        """Truck type → the point sources its first vehicle crossed, by time, with ``route_m``
-        (where along its route it crossed each, interpolated in its trace by time)."""
+        """Truck type → the point sources its first vehicle :meth:`crossed`."""
         traces = self.traces() if traces is None else traces
-        if not self._crossed:
-            return {}
-        kept = pd.concat(self._crossed, ignore_index=True)
-        out = {}
-        for type_id, trace in traces.items():
-            df = kept[kept.vehicle_id == self.reference[type_id]].sort_values(
-                "time_s", kind="stable", ignore_index=True)
-            if len(df):
-                df.insert(1, "route_m", np.interp(df.time_s, trace.time_s, trace.route_m))
-                out[type_id] = df
-        return out
+        found = {t: self.crossed(t, trace) for t, trace in traces.items()}
+        return {t: df for t, df in found.items() if df is not None}

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import math
-import os
 import sys
 import threading
 import time
@@ -31,20 +30,18 @@ from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.profile import GradeProfile
+from hvsumo.run.figure_jobs import RunFigures
 from hvsumo.run.figure_process import FIGURE_WORKERS, FigureProcess
 from hvsumo.run.figures import (
     FIGURE_1,
     FIGURE_2,
     FIGURE_3,
-    draw_figure_1,
     history_receivers,
-    route_figure_types,
     write_map_figures,
     write_network_map_figure,
     write_paper_figures,
     write_receiver_histories,
     write_receiver_lines,
-    write_route_figures,
 )
 from hvsumo.scenario import OutputSpec, Scenario
 from hvsumo.sumo.control_log import ControlLogReader, ids_path
@@ -212,7 +209,8 @@ class RunTiming:
 
 def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin",
                  gui: bool = False, progress: bool | None = None,
-                 cache_dir: Path | None = None) -> RunResult:
+                 cache_dir: Path | None = None, step_child: StepChild | None = None,
+                 ) -> RunResult:
     """Run *scenario* in SUMO and write its outputs into *out_dir*.
 
     Parameters
@@ -227,15 +225,19 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         Run sumo-gui through traci.
     progress : bool or None
         Progress bar (None: only on a terminal; it appears after 2 s).
+    step_child : StepChild, optional
+        SUMO's stepping process, started by the caller (``hvsumo run``: before it reads the
+        scenario); by default started here. Not for the GUI.
     """
     if trucks not in TRUCK_MODES:
         raise InputError(f"--trucks: expected one of {', '.join(TRUCK_MODES)}, got {trucks!r}")
     out = Path(out_dir)
     check_writable(out)
     try:
-        # SUMO's stepping process starts now: its imports while this one prepares the run
-        with contextlib.nullcontext() if gui else StepChild(out / "sumo") as step_child:
-            return _run(scenario, out, trucks, gui, progress, cache_dir, step_child)
+        # SUMO's stepping process starts now (unless it has): its imports while this one
+        # prepares the run
+        with contextlib.nullcontext(step_child) if gui or step_child else StepChild() as child:
+            return _run(scenario, out, trucks, gui, progress, cache_dir, child)
     finally:  # read by the passes, or left by a stop or an error: not outputs
         for path in (out / "sumo" / FCD_FILE, out / "sumo" / CONTROL_LOG_FILE,
                      ids_path(out / "sumo" / CONTROL_LOG_FILE),
@@ -288,27 +290,37 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         begin_s=scenario.begin_s, user_files=user_files, adopted=types.adopted)
 
     with (stop_on_signals() as stop,
-          FigureProcess(sumo_dir) if spec.figures else contextlib.nullcontext() as figures):
-        if figures is not None:  # Figure 1 needs nothing of the run: drawn while SUMO steps
-            figures.submit(draw_figure_1, sumo_dir / FIGURE_1, scenario, ctx.metadata)
+          FigureProcess(sumo_dir) if spec.figures else contextlib.nullcontext() as process):
+        # Figure 1 needs nothing of the run: drawn while SUMO steps
+        figures = None if process is None else RunFigures(process, sumo_dir, out, scenario,
+                                                          ctx.metadata, layout.corridor)
         started = time.perf_counter()
         # while SUMO steps, this process imports what the passes and the outputs need
         warm_up = threading.Thread(target=_import_outputs, args=(scenario, receivers),
                                    name="hvsumo imports", daemon=True)
         warm_up.start()
+        if figures is not None and not (scenario.receiver_grids or scenario.facade_receivers):
+            # the figures are what the run waits for after its passes: more processes for
+            # them, started once this process's imports and Figure 1 are done (then SUMO
+            # leaves a core free); with noise maps this process computes them after the
+            # passes for longer than one figures' process draws
+            figures.process.add_workers(after=warm_up)
         # libsumo steps in a child process, whose memory (SUMO's FCD writer) is freed before
         # the passes; sumo-gui runs in its own process already (traci)
-        stepped = step_sumo(job, stop) if gui else step_child.run(job, stop)
+        stepped = step_sumo(job, stop) if gui else step_child.run(job, stop, sumo_dir)
         timing = RunTiming(started, time.perf_counter() - started)
         warm_up.join()
         return_large_blocks(PASSES_MMAP_THRESHOLD_BYTES)  # large blocks back to the OS
         sinks, partial = None, stepped.partial
         try:
-            sinks, partial, decoder = _passes(ctx, receivers, stepped, stop, fcd_path, log_path)
+            sinks, partial, decoder = _passes(ctx, receivers, stepped, stop, fcd_path, log_path,
+                                              None if partial else figures)
         except KeyboardInterrupt:  # a second stop: the streams closed as partial on the way out
             partial = True
         if sinks is None:  # stopped while the streams were being opened: nothing to sum up
             raise KeyboardInterrupt
+        if figures is not None:
+            figures.process.draw_on_all()  # the passes have ended: both cores for the figures
         outputs = _write_outputs(ctx, stepped, sinks, partial, timing, figures,
                                  decoder.silent_vehicles, notices, maps)
     if partial:
@@ -478,10 +490,14 @@ def _say_corridor_only(ctx: RunContext) -> None:
 
 
 def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
-            fcd_path: Path, log_path: Path) -> tuple[RunSinks, bool, FcdDecoder]:
+            fcd_path: Path, log_path: Path, figures: RunFigures | None = None,
+            ) -> tuple[RunSinks, bool, FcdDecoder]:
     """The passes over SUMO's FCD and the controller's log (:mod:`hvsumo.run.passes`), their
     streams open while they run; returns the sinks, whether the run is partial and the decoder
-    (its count of the vehicles left out of the noise)."""
+    (its count of the vehicles left out of the noise). With *figures*, on a network that is
+    not one road with plugin trucks, the route figures of the trucks that have left are
+    submitted on the way (:class:`~hvsumo.run.figure_jobs.RouteFigureFeed`; the rest after
+    the passes)."""
     import pyarrow.compute as pc
     from threadpoolctl import threadpool_limits
 
@@ -543,6 +559,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                              heavy_axles=ctx.types.heavy_axles, silent=ctx.types.silent)
         passes = RunPasses(decoder, emission, CrossingStage(layout, spec.point_spacing_m),
                            sinks.all())
+        # the route figures of the trucks that have left (the controller's log says which)
+        early = figures.routes if figures is not None and ctx.trucks == "plugin" else None
         try:
             log = ControlLogReader(log_path)
             chunks = read_fcd(fcd_path, PASS_CHUNK_ROWS // (8 if spec.bands else 1)) \
@@ -554,7 +572,10 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                     partial = True
                     break
                 last = round(pc.max(chunk.column("timestep_time")).as_py() / scenario.step_s)
-                passes.add(chunk, log.until(last), log.ids)
+                records = log.until(last)
+                passes.add(chunk, records, log.ids)
+                if early is not None:
+                    early.update(sinks.references.along_routes, records, log.ids, last)
                 if k % TRIM_EVERY_CHUNKS == 0:
                     release_free_memory()  # the chunks' pages, not a heap that grows
         except KeyboardInterrupt:  # a second stop: the sums so far, the streams partial
@@ -639,11 +660,11 @@ def _type_counts(ctx: RunContext, vehicles: pd.DataFrame, silent: dict[str, set[
 
 
 def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: bool,
-                   timing: RunTiming, figures: FigureProcess | None = None,
+                   timing: RunTiming, figures: RunFigures | None = None,
                    silent: dict[str, set[str]] | None = None,
                    notices: list[str] = (), maps: NoiseMapPlan | None = None) -> RunResult:
     """The tables, figures and summary of a run (each written whole, then renamed); the run's
-    figures are drawn in *figures* (:class:`~hvsumo.run.figure_process.FigureProcess`) meanwhile."""
+    figures are drawn in *figures* (:class:`~hvsumo.run.figure_jobs.RunFigures`) meanwhile."""
     scenario, out, layout, metadata = ctx.scenario, ctx.out, ctx.layout, ctx.metadata
     spec = scenario.output
     wall = time.perf_counter() - timing.started
@@ -680,21 +701,11 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                     "element_emission": ELEMENT_EMISSION_FILE},
     }
     drawing = spec.figures and not partial
-    if drawing and not (scenario.receiver_grids or scenario.facade_receivers):
-        # the figures are what the run waits for after its passes: more processes for them
-        # (started now: their imports would slow SUMO's stepping and the passes); with noise
-        # maps this process computes them for longer than one figures' process draws
-        figures.add_workers()
     profile = scenario_profile(scenario, layout) if layout.corridor and (
         reference_trucks or sinks.receivers) else None
     # the lane elements' centre lines, for the map on the plan and the GeoPackage
     lines = None if layout.corridor else sinks.map.element_lines()
-    in_sumo_dir = []  # per job after Figure 1: drawn into sumo/, moved beside the rest
-
-    def draw(into_sumo_dir: bool, job, *args) -> None:
-        figures.submit(job, *args)
-        in_sumo_dir.append(into_sumo_dir)
-
+    draw = figures.draw if drawing else None
     if drawing:  # drawn in the figures' processes while the tables are written here
         if layout.corridor:  # along the chainage
             draw(True, write_paper_figures, ctx.sumo_dir, scenario,
@@ -702,10 +713,7 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
             draw(False, write_map_figures, out, scenario, map_df, metadata,
                  sinks.references.descent())
         else:  # each truck type's first vehicle along its own route; the map on the plan
-            traces = sinks.references.routes()
-            for k, type_id in enumerate(route_figure_types(traces, reference_trucks)):
-                draw(True, write_route_figures, ctx.sumo_dir, scenario, type_id,
-                     traces[type_id], reference_trucks[type_id], metadata, k == 0)
+            figures.routes.finish(sinks.references.along_routes)
             draw(False, write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
@@ -734,8 +742,9 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
 
             note = at.site.describe()
             names = history_receivers(receivers)
-            half = -(-len(names) // FIGURE_WORKERS)  # one job per child, in order
-            for group in (names[k:k + half] for k in range(0, len(names), half)):
+            # two jobs per child, in order: they share the children with the map's job
+            size = -(-len(names) // (2 * FIGURE_WORKERS))
+            for group in (names[k:k + size] for k in range(0, len(names), size)):
                 if group:
                     draw(False, write_receiver_histories, out, scenario, group,
                          events[events.receiver.isin(group)], metadata, note)
@@ -750,7 +759,7 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                                   receiver_levels="receiver_levels.parquet")
     # a stopped run's maps would cover what it ran: it ends at once instead
     noise_contours = None if maps is None or partial else _noise_maps(
-        ctx, sinks, maps, receivers, summary, draw if drawing else None)
+        ctx, sinks, maps, receivers, summary, draw)
     if _writes_geopackage(spec, receivers is not None or noise_contours is not None):
         from hvsumo.run.gis import write_geopackage  # geopandas: only for the runs that write it
 
@@ -759,12 +768,6 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                          site=None if sinks.receivers is None else sinks.receivers.receivers.site)
         summary["outputs"]["geopackage"] = "run.gpkg"
     if drawing:
-        # Figure 1's path, then the names each job drew (Figures 2-3 in sumo/)
-        _, *drawn = figures.result()
-        os.replace(ctx.sumo_dir / FIGURE_1, out / FIGURE_1)
-        for into_sumo_dir, names in zip(in_sumo_dir, drawn, strict=True):
-            for name in names if into_sumo_dir else ():
-                os.replace(ctx.sumo_dir / name, out / name)
-        summary["figures"] = [FIGURE_1, *sum(drawn, [])]
+        summary["figures"] = figures.collect()
     write_json(out / "summary.json", summary)
     return RunResult(out, summary, vehicles, map_df, reference_trucks)

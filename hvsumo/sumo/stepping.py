@@ -152,18 +152,16 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
 
 class StepChild:
     """A child process for :func:`step_sumo`, started ahead of its job: it imports numpy and
-    libsumo (about half a second) while the run builds its network, demand and
-    receivers; *work_dir* holds its result file. A context manager (its exit ends a child that
-    got no job: the run was refused before SUMO started)."""
+    libsumo (about half a second) while the run reads its scenario and builds its network,
+    demand and receivers (``hvsumo run`` starts it before it parses its arguments). A context
+    manager (its exit ends a child that got no job: the run was refused before SUMO started).
+    """
 
-    def __init__(self, work_dir: Path):
-        work_dir.mkdir(parents=True, exist_ok=True)
-        self._result = work_dir / "step_result.pickle"
-        self._result.unlink(missing_ok=True)
-        self._child = start_child(CHILD_CODE, str(self._result), stdin=subprocess.PIPE)
+    def __init__(self):
+        self._child = start_child(CHILD_CODE, stdin=subprocess.PIPE)
 
-    def run(self, job: StepJob, stop: threading.Event) -> Stepped:
-        """:func:`step_sumo` of *job* in the child.
+    def run(self, job: StepJob, stop: threading.Event, work_dir: Path) -> Stepped:
+        """:func:`step_sumo` of *job* in the child, its result file in *work_dir*.
 
         The parent waits, forwarding a stop (*stop* set, or a KeyboardInterrupt while waiting)
         to the child as SIGTERM. The child's InputError and SimulationError are raised here as
@@ -175,8 +173,11 @@ class StepChild:
             If the child ended without a result (killed, out of memory, crashed).
         """
         child = self._child
+        work_dir.mkdir(parents=True, exist_ok=True)
+        result = work_dir / "step_result.pickle"
+        result.unlink(missing_ok=True)
         with contextlib.suppress(BrokenPipeError):  # a child that died: no result, below
-            child.stdin.write(pickle.dumps(job))
+            child.stdin.write(pickle.dumps((result, job)))
         with contextlib.suppress(BrokenPipeError):
             child.stdin.close()
         forwarded = 0
@@ -197,7 +198,7 @@ class StepChild:
             if child.poll() is None:  # an exception of our own: do not leave SUMO running
                 child.kill()
                 child.wait()
-        return read_result(self._result, child, "SUMO's stepping process")
+        return read_result(result, child, "SUMO's stepping process")
 
     def close(self) -> None:
         end_child(self._child)  # no job: the child ends after its imports
@@ -209,15 +210,14 @@ class StepChild:
         self.close()
 
 
-def main(argv: list[str] | None = None) -> None:
-    """The child: import what stepping needs, read the pickled job from stdin (nothing: the
-    run was refused, end), step it, and write its Stepped or its error to the result file
-    argv[0] (:func:`~hvsumo.processes.write_result`)."""
+def main() -> None:
+    """The child: import what stepping needs, read the pickled (result path, job) from stdin
+    (nothing: the run was refused, end), step it, and write its Stepped or its error to the
+    result path (:func:`~hvsumo.processes.write_result`)."""
     from hvsumo.allocator import return_large_blocks
     from hvsumo.interrupts import stop_on_signals
 
     return_large_blocks()  # SUMO's FCD writer frees buffers of MiBs: back to the OS
-    result_path = Path((argv or sys.argv[1:])[0])
     die_with_parent()
     import libsumo  # noqa: F401  (while the run prepares its job)
 
@@ -227,7 +227,7 @@ def main(argv: list[str] | None = None) -> None:
     data = sys.stdin.buffer.read()
     if not data:
         return
-    job = pickle.loads(data)
+    result_path, job = pickle.loads(data)
 
     def step() -> Stepped:
         with stop_on_signals(signals=(signal.SIGTERM,)) as stop:
