@@ -39,7 +39,6 @@ from hvsumo.run.figures import (
     history_receivers,
     write_map_figures,
     write_network_map_figure,
-    write_paper_figures,
     write_receiver_histories,
     write_receiver_lines,
 )
@@ -292,8 +291,9 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     with (stop_on_signals() as stop,
           FigureProcess(sumo_dir) if spec.figures else contextlib.nullcontext() as process):
         # Figure 1 needs nothing of the run: drawn while SUMO steps
-        figures = None if process is None else RunFigures(process, sumo_dir, out, scenario,
-                                                          ctx.metadata, layout.corridor)
+        figures = None if process is None else RunFigures(
+            process, sumo_dir, out, scenario, ctx.metadata,
+            scenario_profile(scenario, layout) if layout.corridor else None)
         started = time.perf_counter()
         # while SUMO steps, this process imports what the passes and the outputs need
         warm_up = threading.Thread(target=_import_outputs, args=(scenario, receivers),
@@ -559,8 +559,8 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                              heavy_axles=ctx.types.heavy_axles, silent=ctx.types.silent)
         passes = RunPasses(decoder, emission, CrossingStage(layout, spec.point_spacing_m),
                            sinks.all())
-        # the route figures of the trucks that have left (the controller's log says which)
-        early = figures.routes if figures is not None and ctx.trucks == "plugin" else None
+        # the reference trucks' figures once they have left (the controller's log says when)
+        early = figures.references if figures is not None and ctx.trucks == "plugin" else None
         try:
             log = ControlLogReader(log_path)
             chunks = read_fcd(fcd_path, PASS_CHUNK_ROWS // (8 if spec.bands else 1)) \
@@ -575,7 +575,7 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                 records = log.until(last)
                 passes.add(chunk, records, log.ids)
                 if early is not None:
-                    early.update(sinks.references.along_routes, records, log.ids, last)
+                    early.update(sinks.references, records, log.ids, last)
                 if k % TRIM_EVERY_CHUNKS == 0:
                     release_free_memory()  # the chunks' pages, not a heap that grows
         except KeyboardInterrupt:  # a second stop: the sums so far, the streams partial
@@ -707,13 +707,11 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
     lines = None if layout.corridor else sinks.map.element_lines()
     draw = figures.draw if drawing else None
     if drawing:  # drawn in the figures' processes while the tables are written here
+        figures.references.finish(sinks.references)  # Figures 2-3 not drawn yet
         if layout.corridor:  # along the chainage
-            draw(True, write_paper_figures, ctx.sumo_dir, scenario,
-                 profile if reference_trucks else None, reference_trucks, metadata)
             draw(False, write_map_figures, out, scenario, map_df, metadata,
                  sinks.references.descent())
-        else:  # each truck type's first vehicle along its own route; the map on the plan
-            figures.routes.finish(sinks.references.along_routes)
+        else:  # the map on the plan
             draw(False, write_network_map_figure, out, scenario, map_df, lines, metadata)
     write_table(out / "vehicles.csv", vehicles, metadata)
     write_table(out / "point_source_map.csv", map_df, metadata)
