@@ -21,6 +21,7 @@ stepping, the truck control, the passes over the FCD).
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import subprocess
 import sys
@@ -97,6 +98,10 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3,
                         help="alternating rounds; the medians are compared")
     args = parser.parse_args()
+    # hvsumo's bytecode first, as pip compiles an installed wheel's: a checkout's modules are
+    # otherwise compiled again by every run where PYTHONDONTWRITEBYTECODE is set (this
+    # machine's default), about 0.3 s of start-up in each of a run's processes
+    compileall.compile_dir(ROOT / "hvsumo", quiet=1)
     with tempfile.TemporaryDirectory() as tmp:
         scenario_path = (args.scenario if args.sumocfg is None
                          else scenario_of_sumocfg(args.sumocfg, Path(tmp))).resolve()

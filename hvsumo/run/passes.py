@@ -18,7 +18,8 @@ sums, so it does not grow with the simulated duration.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 import pyarrow as pa
@@ -29,19 +30,54 @@ from hvsumo.run.vehicle_steps import FcdDecoder, VehicleSteps
 
 class RunPasses:
     """The passes of one run: *decoder*, *emission* and *crossings* stages, then *sinks*, each
-    with one method ``add(steps)`` (the module notes)."""
+    with one method ``add(steps)`` (the module notes).
+
+    With *pipelined*, the sinks take each chunk's record in a thread of their own while the
+    stages work on the next chunk (numpy releases the interpreter in its loops, so the two
+    share the cores); the sinks still see the chunks one at a time, in order. A context
+    manager: its exit (also :meth:`wait`) waits for the sinks' last chunk and raises what they
+    raised.
+    """
 
     def __init__(self, decoder: FcdDecoder, emission: EmissionStage, crossings: CrossingStage,
-                 sinks: Sequence):
+                 sinks: Sequence, pipelined: bool = False):
         self.decoder, self.emission, self.crossings = decoder, emission, crossings
         self.sinks = tuple(sinks)
+        self._thread = ThreadPoolExecutor(1, "hvsumo sinks") if pipelined else None
+        self._pending: Future | None = None
 
     def add(self, chunk: pa.Table, control: np.ndarray | None = None,
-            control_ids: list[str] = ()) -> VehicleSteps:
+            control_ids: list[str] = (), then: Callable[[], None] | None = None
+            ) -> VehicleSteps:
         """One chunk of whole steps of the FCD and the controller's log records of those steps
-        (:class:`~hvsumo.sumo.control_log.ControlLogReader`) with the trucks' ids by slot; returns
-        the chunk's record after the stages."""
+        (:class:`~hvsumo.sumo.control_log.ControlLogReader`) with the trucks' ids by slot; *then*
+        is called once the sinks have taken it. Returns the chunk's record after the stages."""
         steps = self.crossings(self.emission(self.decoder.decode(chunk, control, control_ids)))
+        if self._thread is None:
+            self._feed(steps, then)
+            return steps
+        self.wait()  # the sinks' chunk before (and its error)
+        self._pending = self._thread.submit(self._feed, steps, then)
+        return steps
+
+    def _feed(self, steps: VehicleSteps, then: Callable[[], None] | None) -> None:
         for sink in self.sinks:
             sink.add(steps)
-        return steps
+        if then is not None:
+            then()
+
+    def wait(self) -> None:
+        """Wait until the sinks have taken every chunk added; raise what they raised."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
+
+    def __enter__(self) -> RunPasses:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        try:
+            self.wait()
+        finally:
+            if self._thread is not None:
+                self._thread.shutdown()

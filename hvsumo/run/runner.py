@@ -13,6 +13,7 @@ summary and figures are written whole.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import math
 import sys
@@ -557,8 +558,11 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                                                                scenario.engine_brake_delta_db,
                                                                scenario.seed),
                              heavy_axles=ctx.types.heavy_axles, silent=ctx.types.silent)
-        passes = RunPasses(decoder, emission, CrossingStage(layout, spec.point_spacing_m),
-                           sinks.all())
+        # the sinks in a thread of their own while the stages take the next chunk (entered
+        # last: the sinks have taken every chunk before the streams close)
+        passes = streams.enter_context(RunPasses(
+            decoder, emission, CrossingStage(layout, spec.point_spacing_m), sinks.all(),
+            pipelined=True))
         # the reference trucks' figures once they have left (the controller's log says when)
         early = figures.references if figures is not None and ctx.trucks == "plugin" else None
         try:
@@ -573,14 +577,14 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                     break
                 last = round(pc.max(chunk.column("timestep_time")).as_py() / scenario.step_s)
                 records = log.until(last)
-                passes.add(chunk, records, log.ids)
-                if early is not None:
-                    early.update(sinks.references, records, log.ids, last)
+                passes.add(chunk, records, log.ids, None if early is None else functools.partial(
+                    early.update, sinks.references, records, log.ids, last))
                 if k % TRIM_EVERY_CHUNKS == 0:
                     release_free_memory()  # the chunks' pages, not a heap that grows
         except KeyboardInterrupt:  # a second stop: the sums so far, the streams partial
             partial = True
         if partial:
+            passes.wait()  # the sinks' last chunk, then the streams
             for stream in (trace, sources, receiver_stream):
                 if stream is not None:
                     stream.close(partial=True)
