@@ -117,7 +117,7 @@ class TruckController:
     def _update_membership(self) -> None:
         sim = self.sim
         arrived = sim.simulation.getArrivedIDList()
-        if arrived and self.ids:
+        if arrived and self.ids and not set(arrived).isdisjoint(self.ids):  # (mostly cars)
             gone = set(arrived)
             keep = np.fromiter((vid not in gone for vid in self.ids), bool, len(self.ids))
             if not keep.all():
