@@ -10,10 +10,11 @@ calls
    (:mod:`hvsumo.emission`) adds the levels, bands and, with receivers, octave powers;
 3. the crossing stage (:class:`~hvsumo.run.stages.CrossingStage`): the point sources crossed;
 4. every sink (:mod:`hvsumo.run.sinks`) with the record: trace, point-source stream, map,
-   per-vehicle statistics, reference trucks, receivers.
+   per-vehicle statistics, reference trucks, receivers (in a run, in a thread of their own, a
+   chunk behind the stages).
 
-Memory holds one chunk, one sample per vehicle in the network and per-vehicle and per-source
-sums, so it does not grow with the simulated duration.
+Memory holds two chunks (one in the stages, one in the sinks), one sample per vehicle in the
+network and per-vehicle and per-source sums, so it does not grow with the simulated duration.
 """
 
 from __future__ import annotations
