@@ -717,16 +717,6 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
                  sinks.references.descent())
         else:  # the map on the plan
             draw(False, write_network_map_figure, out, scenario, map_df, lines, metadata)
-    write_table(out / "vehicles.csv", vehicles, metadata)
-    write_table(out / "point_source_map.csv", map_df, metadata)
-    elements = sinks.elements.frame()
-    write_table(out / ELEMENT_EMISSION_FILE, elements, metadata)
-    if spec.noisemodelling:
-        from hvsumo.run.noisemodelling import NOISEMODELLING_DIR, write_noisemodelling
-
-        write_noisemodelling(elements, out / NOISEMODELLING_DIR, ctx.net, metadata,
-                             replace=True)
-        summary["outputs"]["noisemodelling"] = NOISEMODELLING_DIR
     receivers = events = None
     if sinks.receivers is not None:
         from hvsumo.run.cortn_estimate import cortn_at_receivers
@@ -759,6 +749,17 @@ def _write_outputs(ctx: RunContext, stepped: Stepped, sinks: RunSinks, partial: 
         summary["outputs"].update(receivers="receivers.csv", receiver_hours="receiver_hours.csv",
                                   receiver_events="receiver_events.csv",
                                   receiver_levels="receiver_levels.parquet")
+    # (after the receivers: their figures' jobs go first)
+    write_table(out / "vehicles.csv", vehicles, metadata)
+    write_table(out / "point_source_map.csv", map_df, metadata)
+    elements = sinks.elements.frame()
+    write_table(out / ELEMENT_EMISSION_FILE, elements, metadata)
+    if spec.noisemodelling:
+        from hvsumo.run.noisemodelling import NOISEMODELLING_DIR, write_noisemodelling
+
+        write_noisemodelling(elements, out / NOISEMODELLING_DIR, ctx.net, metadata,
+                             replace=True)
+        summary["outputs"]["noisemodelling"] = NOISEMODELLING_DIR
     # a stopped run's maps would cover what it ran: it ends at once instead
     noise_contours = None if maps is None or partial else _noise_maps(
         ctx, sinks, maps, receivers, summary, draw)
