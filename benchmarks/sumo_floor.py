@@ -4,8 +4,9 @@ Runs the mixed Mount Ousley hour (or ``--scenario``) with ``hvsumo run`` (plugin
 the ``sumo`` executable alone on the network and the route file that run wrote, with the same
 options and the same native Parquet FCD output; each in its own process, alternating for
 ``--rounds`` rounds (the machine is noisy; the medians are compared). Prints the wall
-time per vehicle-step of each, the ratio (target ≤ 2.5), and where hvsumo's time goes (SUMO's
-stepping, the truck control, the passes over the FCD).
+time per vehicle-step of each, the ratio of the medians (target ≤ 2.5; also the ratio of the
+fastest rounds and each round's own), and where hvsumo's time goes (SUMO's stepping, the truck
+control, the passes over the FCD).
 
     python benchmarks/sumo_floor.py [--scenario FILE | --sumocfg CFG] [--duration-s 3600]
                                     [--rounds 3]
@@ -134,6 +135,9 @@ def main() -> None:
           f"{1e6 * per_sumo:5.1f} µs per vehicle-step (SUMO drives the trucks: fewer steps)")
     print(f"ratio per vehicle-step: {per_hvsumo / per_sumo:.2f} (target ≤ 2.5); per run: "
           f"{hvsumo_wall / sumo_wall:.2f}")
+    fastest = min(r[0] for r in rounds) / rows / (min(r[2] for r in rounds) / sumo_rows)
+    print(f"ratio of the fastest rounds (the least disturbed by the machine's other load): "
+          f"{fastest:.2f}")
     paired = [hv / rows / (bare / bare_rows) for hv, _, bare, bare_rows in rounds]
     print(f"each round's ratio per vehicle-step (hvsumo and bare SUMO run one after the other): "
           f"{', '.join(f'{r:.2f}' for r in paired)}; median {np.median(paired):.2f}")
