@@ -48,9 +48,9 @@ class FigureProcess:
     (its exit ends the children, dropping what was not drawn).
 
     It starts with one child, which imports matplotlib and draws Figure 1 while SUMO steps;
-    :meth:`add_workers` starts the others, at once or once the first child is idle and a
-    given thread has ended (their imports would otherwise compete for the cores), so that
-    they are ready when the passes end.
+    :meth:`add_workers` starts the others once the first child is idle and a given thread has
+    ended (their imports would otherwise compete for the cores), so that they are ready when
+    the passes end; they take jobs from :meth:`draw_on_all` on.
     """
 
     def __init__(self, work_dir: Path):
@@ -63,7 +63,6 @@ class FigureProcess:
         self._closing = False
         self._idle = threading.Event()    # the first child waits for a job
         self._all_draw = threading.Event()  # every child takes jobs, not only the first
-        self._adding: threading.Thread | None = None
         self._start_child()
 
     def _start_child(self) -> None:
@@ -91,8 +90,7 @@ class FigureProcess:
                 while len(self._children) < workers and not self._closing:
                     self._start_child()
 
-        self._adding = threading.Thread(target=when_idle, name="hvsumo figures", daemon=True)
-        self._adding.start()
+        threading.Thread(target=when_idle, name="hvsumo figures", daemon=True).start()
 
     def draw_on_all(self) -> None:
         """From now on every child takes jobs. Until then only the first does; the others,

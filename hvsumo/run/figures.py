@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     import pandas as pd
 
 #: The paper's figures: drawn into ``sumo/`` (Figure 1 while SUMO steps, Figures 2-3 after the
-#: passes, or during them on a network that is not one road: :mod:`hvsumo.run.figure_jobs`),
+#: passes, or during them once the trucks they show have left: :mod:`hvsumo.run.figure_jobs`),
 #: then moved beside the rest.
 FIGURE_1, FIGURE_2, FIGURE_3 = ("fig1_levels_vs_speed.png", "fig2_grade_speed.png",
                                 "fig3_contributions.png")

@@ -117,7 +117,7 @@ class RouteReferences:
         vid = self.reference.get(type_id)
         if vid is None or not self._steps:
             return None
-        self._steps = [pd.concat(self._steps, ignore_index=True)]  # (once per call: small)
+        self._steps = [pd.concat(self._steps, ignore_index=True)]  # joined: the next call reuses it
         kept = self._steps[0]
         df = kept[kept.vehicle_id == vid].sort_values("time_s", kind="stable", ignore_index=True)
         if not len(df):

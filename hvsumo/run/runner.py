@@ -495,10 +495,9 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
             ) -> tuple[RunSinks, bool, FcdDecoder]:
     """The passes over SUMO's FCD and the controller's log (:mod:`hvsumo.run.passes`), their
     streams open while they run; returns the sinks, whether the run is partial and the decoder
-    (its count of the vehicles left out of the noise). With *figures*, on a network that is
-    not one road with plugin trucks, the route figures of the trucks that have left are
-    submitted on the way (:class:`~hvsumo.run.figure_jobs.RouteFigureFeed`; the rest after
-    the passes)."""
+    (its count of the vehicles left out of the noise). With *figures* and plugin trucks,
+    Figures 2-3 of the reference trucks that have left are submitted on the way
+    (:class:`~hvsumo.run.figure_jobs.ReferenceFigureFeed`; the rest after the passes)."""
     import pyarrow.compute as pc
     from threadpoolctl import threadpool_limits
 

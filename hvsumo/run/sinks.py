@@ -397,8 +397,8 @@ class ReferenceSink:
     of each of the *trucks* types (set against the analytic profile), on road 1 (the opposite
     carriageway, where there is one) the first heavy vehicle (the descent). On a network that
     is not one road, the first vehicle of each truck type along its own route
-    (:class:`~hvsumo.run.routes.RouteReferences`; :meth:`trucks` then gives ``route_m``, and
-    :meth:`routes` their traces)."""
+    (:class:`~hvsumo.run.routes.RouteReferences`, :attr:`along_routes`; :meth:`trucks` then
+    gives ``route_m``)."""
 
     def __init__(self, layout: NetworkLayout, trucks, spacing_m: float = 10.0):
         self.road_names = layout.roads
@@ -472,12 +472,6 @@ class ReferenceSink:
         kept = pd.concat(self._rows, ignore_index=True)
         return {t: kept[kept.vehicle_id == vid].drop(columns="heavy").reset_index(drop=True)
                 for t, vid in self.reference.items()}
-
-    def routes(self) -> dict[str, pd.DataFrame]:
-        """On a network that is not one road, truck type → its first vehicle's trace along its
-        route (:meth:`RouteReferences.traces <hvsumo.run.routes.RouteReferences.traces>`);
-        empty on a corridor."""
-        return {} if self.along_routes is None else self.along_routes.traces()
 
     def descent(self) -> pd.DataFrame | None:
         """The point sources of the first heavy vehicle on the descent (None without one)."""
