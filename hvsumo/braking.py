@@ -38,9 +38,9 @@ from hvsumo.dynamics import (
     AccelerationCoefficients,
     _angle,
     aerodynamic_drag,
-    full_throttle_step,
     grade_resistance,
     rolling_resistance,
+    step_speed,
 )
 
 #: Deceleration [m/s²] at which a truck above its target speed on a downgrade brakes towards it:
@@ -232,24 +232,22 @@ def drive_step(coefficients: DriveCoefficients, speed: ArrayLike, grade: ArrayLi
     g = np.asarray(grade, dtype=float)
     cos, sin = _angle(g)
     cap = np.minimum(max_speed, target_speed)
-
-    def advance(a):
-        if ballistic:
-            return np.maximum(v0 + a * step_s, 0.0)
-        a_dt = a * step_s
-        return a_dt + np.sqrt(a_dt * a_dt + v0 * v0)
-
-    v_full, _ = full_throttle_step(c.motion, v0, g, step_s, np.inf, ballistic)
-    v_coast = advance(_coasting_acceleration(c.motion, v0, cos, sin))
-    v_coast = advance(_coasting_acceleration(c.motion, 0.5 * (v0 + v_coast), cos, sin))
+    # the full-throttle and the coasting step in one evaluation, on a last axis of two
+    both = step_speed(c.motion.throttle_and_coast, v0[..., None], cos[..., None],
+                      sin[..., None], step_s, ballistic)
+    v_full, v_coast = both[..., 0], both[..., 1]
 
     lowest = np.minimum(v_full, cap)
     allowed = np.maximum(cap, v0 - max_deceleration * step_s)
     allowed = np.where(g < 0, allowed, np.maximum(allowed, v_coast))
     v1 = np.minimum(np.maximum(v_coast, lowest), allowed)
-    braking = v_coast > allowed
-    full_throttle = v_full < cap
+    braking = np.asarray(v_coast > allowed)
+    full_throttle = np.asarray(v_full < cap)
 
+    if not braking.any():  # no brakes on: P_B = 0 (what the lines below give then)
+        zero = np.zeros(v1.shape)
+        return DriveStep(speed=v1, full_throttle=full_throttle, braking=braking,
+                         engine_brake_w=zero, service_brake_w=zero)
     # brake power: coasting-force work over Δx less the kinetic-energy gain, per second
     moved = 0.5 * (v0 + v1) if ballistic else v1                     # Δx/Δt [m/s]
     a_coast = _coasting_acceleration(c.motion, 0.5 * (v0 + v1), cos, sin)
@@ -257,6 +255,5 @@ def drive_step(coefficients: DriveCoefficients, speed: ArrayLike, grade: ArrayLi
     power = np.where(braking, np.maximum(power, 0.0), 0.0)
     engine_force, _ = brake_split(c, moved, power / np.maximum(moved, _TINY_SPEED))
     engine = np.minimum(engine_force * moved, power)
-    return DriveStep(speed=v1, full_throttle=np.asarray(full_throttle),
-                     braking=np.asarray(braking), engine_brake_w=engine,
+    return DriveStep(speed=v1, full_throttle=full_throttle, braking=braking, engine_brake_w=engine,
                      service_brake_w=power - engine)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from functools import cached_property
 from types import SimpleNamespace
 
 import numpy as np
@@ -304,6 +305,17 @@ class AccelerationCoefficients:
         return AccelerationCoefficients(**{f.name: getattr(self, f.name)[index]
                                            for f in fields(self)})
 
+    @cached_property
+    def throttle_and_coast(self) -> AccelerationCoefficients:
+        """These coefficients twice, stacked on a new last axis: ``[..., 0]`` at full throttle,
+        ``[..., 1]`` coasting (k_power = k_traction = 0: no tractive force, so
+        a = −(F_D + F_R + F_G)/m_e), to evaluate both in one call (computed once per object)."""
+        coasting_zero = ("k_power", "k_traction")
+        return AccelerationCoefficients(**{
+            f.name: np.stack([value, np.zeros_like(value) if f.name in coasting_zero else value],
+                             axis=-1)
+            for f in fields(self) for value in (np.asarray(getattr(self, f.name), float),)})
+
     def traction(self, speed: ArrayLike) -> np.ndarray:
         """Available tractive force over effective mass F_T/m_e [m/s²] at speed [m/s]."""
         v = np.asarray(speed, dtype=float)
@@ -410,7 +422,21 @@ def full_throttle_step(coefficients: AccelerationCoefficients, speed: ArrayLike,
     """
     v0 = np.asarray(speed, dtype=float)
     cos, sin = _angle(grade)
+    v1 = step_speed(coefficients, v0, cos, sin, step_s, ballistic)
+    return np.minimum(v1, max_speed), v1 < max_speed
 
+
+def step_speed(coefficients: AccelerationCoefficients, v0: np.ndarray, cos: ArrayLike,
+               sin: ArrayLike, step_s: float, ballistic: bool = False) -> np.ndarray:
+    """Speed v₁ [m/s] after one step under the acceleration of *coefficients* (uncapped).
+
+    The work-energy balance of :func:`full_throttle_step` over the distance SUMO moves the
+    vehicle, with a(v) = ``coefficients.acceleration`` evaluated at v₀ (predictor) and then at
+    the step's mean speed (v₀ + v₁)/2 (corrector): Euler v₁ = a·Δt + sqrt((a·Δt)² + v₀²),
+    ballistic v₁ = max(v₀ + a·Δt, 0). *v0* [m/s] and the grade's *cos*, *sin* broadcast
+    against the coefficients (e.g. :attr:`AccelerationCoefficients.throttle_and_coast` with
+    ``v0[..., None]``).
+    """
     def advance(a):
         if ballistic:
             return np.maximum(v0 + a * step_s, 0.0)
@@ -418,5 +444,4 @@ def full_throttle_step(coefficients: AccelerationCoefficients, speed: ArrayLike,
         return a_dt + np.sqrt(a_dt * a_dt + v0 * v0)
 
     v1 = advance(coefficients.acceleration(v0, cos, sin))
-    v1 = advance(coefficients.acceleration(0.5 * (v0 + v1), cos, sin))
-    return np.minimum(v1, max_speed), v1 < max_speed
+    return advance(coefficients.acceleration(0.5 * (v0 + v1), cos, sin))

@@ -23,14 +23,9 @@ from collections import deque
 
 import numpy as np
 
-from hvsumo.braking import DriveCoefficients, drive_step
-from hvsumo.dynamics import (
-    STALL_SPEED,
-    TruckSpec,
-    crawl_speed,
-    full_throttle_step,
-    stack_trucks,
-)
+from hvsumo.braking import SERVICE_DECELERATION, DriveCoefficients
+from hvsumo.dynamics import STALL_SPEED, TruckSpec, crawl_speed, stack_trucks
+from hvsumo.sumo.control_kernel import control_step, truck_columns
 from hvsumo.sumo.control_log import CONTROL_LOG_RECORD, ControlLogWriter
 
 #: Acceleration given to controlled trucks in SUMO so their vType never caps a command [m/s²].
@@ -84,7 +79,8 @@ class TruckController:
     -----
     A truck enters the controller when SUMO reports it departed and leaves when SUMO reports
     it arrived; per step the Python cost is three libsumo calls per plugin truck (getSpeed,
-    getSlope, setSpeed) and numpy over the trucks.
+    getSlope, setSpeed) and one call of the compiled
+    :func:`~hvsumo.sumo.control_kernel.control_step` over the trucks.
     """
 
     def __init__(self, sim, trucks: dict[str, TruckSpec], step_s: float,
@@ -110,7 +106,7 @@ class TruckController:
         self._ids_logged = 0                      # of them, in the log's ids already
         self._command = np.zeros(0)               # last commanded speed [m/s]
         self._desired = np.zeros(0)               # last desired speed told to SUMO [m/s]
-        self._taken = None                        # (coefficients, max speeds, table rows)
+        self._taken = None                        # the trucks' constants (truck_columns)
         self._pending: list[tuple] = []           # log rows not yet handed to the writer
         self._pending_rows = 0
 
@@ -156,34 +152,24 @@ class TruckController:
             return 0
         v_api = self.sim.vehicle
         speed = np.fromiter(map(v_api.getSpeed, ids), float, n)
-        grade = np.tan(np.radians(np.fromiter(map(v_api.getSlope, ids), float, n)))
-        index = self._index
-        if self._taken is None:  # the trucks' coefficients, taken again when they change
-            self._taken = (self._coefficients.take(index), self._max_speed[index],
-                           index * (len(DESIRED_GRADES) + 1))
-        coefficients, max_speed, table_row = self._taken
-        downhill = grade < 0
-        any_downhill = bool(downhill.any())
-        target = np.where(downhill, self.descent_speed, np.inf) if any_downhill else np.inf
-        if any_downhill:
-            # on a downgrade at most the descent speed, braking as needed (hvsumo.braking)
-            drive = drive_step(coefficients, speed, grade, self.step_s, max_speed, target,
-                               self.ballistic)
-            v_next, needs_throttle = drive.speed, drive.full_throttle
-            engine_kw, service_kw = drive.engine_brake_w / 1e3, drive.service_brake_w / 1e3
-        else:  # the same as drive_step where no truck is on a downgrade, and cheaper
-            v_next, needs_throttle = full_throttle_step(coefficients.motion, speed, grade,
-                                                        self.step_s, max_speed, self.ballistic)
-            engine_kw = service_kw = None  # (no braking: zeros in the log)
-        held_back = speed < self._command - HELD_BACK_TOLERANCE
-        # SUMO's lane-change model judges the speed gain of another lane against the vehicle's
-        # desired speed (its maxSpeed): the speed this truck would settle at on this grade at
-        # full throttle (its crawl speed, at least its next command, at most its limiter)
-        desired = np.maximum(v_next, np.minimum(self._desired_speed(table_row, grade), target))
-        # told again when it moved by more than DESIRED_SPEED_STEP, or the command would pass
-        # the value SUMO has (its maxSpeed caps the speed)
-        retell = (np.abs(desired - self._desired) > DESIRED_SPEED_STEP) | (v_next > self._desired)
-        self._desired = np.where(retell, desired, self._desired)
+        slope = np.fromiter(map(v_api.getSlope, ids), float, n)
+        if self._taken is None:  # the trucks' constants, taken again when they change
+            index = self._index
+            self._taken = truck_columns(self._coefficients.take(index), self._max_speed[index],
+                                        index * (len(DESIRED_GRADES) + 1))
+        # drive_step on each truck's grade (on a downgrade at most the descent speed, braking
+        # as needed; uphill and on the flat full throttle up to the limiter), and its desired
+        # speed: SUMO's lane-change model judges the speed gain of another lane against it (its
+        # maxSpeed), so it is the speed this truck would settle at on this grade at full
+        # throttle (its crawl speed, at least its next command, at most its limiter); told
+        # again when it moved by more than DESIRED_SPEED_STEP or the command would pass the
+        # value SUMO has (its maxSpeed caps the speed)
+        v_next, needs_throttle, held_back, retell, engine_kw, service_kw = control_step(
+            speed, slope, self._taken, self._command, self._desired, self.descent_speed,
+            self.step_s, self.ballistic, SERVICE_DECELERATION, HELD_BACK_TOLERANCE,
+            self._crawl_table, DESIRED_GRADES[0], DESIRED_GRADE_STEP, len(DESIRED_GRADES),
+            DESIRED_SPEED_STEP)
+        desired = self._desired
         for i in np.flatnonzero(retell).tolist():  # before the command, as a truck's cap
             v_api.setMaxSpeed(ids[i], float(desired[i]))
         deque(map(v_api.setSpeed, ids, v_next.tolist()), maxlen=0)  # setSpeed for each truck
@@ -197,17 +183,6 @@ class TruckController:
             if self._pending_rows >= LOG_BATCH_ROWS:
                 self.flush_log()
         return n
-
-    def _desired_speed(self, table_row: np.ndarray, grade: np.ndarray) -> np.ndarray:
-        """min(crawl speed on *grade*, limiter) of each truck [m/s], from the per-type table
-        (*table_row*: where each truck's type starts in it)."""
-        position = np.minimum(np.maximum((grade - DESIRED_GRADES[0]) / DESIRED_GRADE_STEP, 0),
-                              len(DESIRED_GRADES) - 1)
-        low = position.astype(np.intp)  # floor: position ≥ 0
-        w = position - low
-        at = table_row + low
-        table = self._crawl_table
-        return (1 - w) * table[at] + w * table[at + 1]
 
     def flush_log(self) -> None:
         """Hand the log rows gathered since the last call to the log writer (call at the end)."""
@@ -223,9 +198,8 @@ class TruckController:
         records["full_throttle"] = np.concatenate(needs_throttle) & ~np.concatenate(held_back)
         # stalled: standing, and the engine cannot pull it away on this grade
         records["stalled"] = (speed < STALL_SPEED) & (v_next <= speed)
-        for name, parts in (("engine_brake_kw", engine_kw), ("service_brake_kw", service_kw)):
-            records[name] = np.concatenate([np.zeros(k) if p is None else p
-                                            for p, k in zip(parts, counts, strict=True)])
+        records["engine_brake_kw"] = np.concatenate(engine_kw)
+        records["service_brake_kw"] = np.concatenate(service_kw)
         self._pending, self._pending_rows = [], 0
         self.log.append(records, self._log_ids[self._ids_logged:])
         self._ids_logged = len(self._log_ids)
