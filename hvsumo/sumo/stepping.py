@@ -219,6 +219,10 @@ def main() -> None:
 
     return_large_blocks()  # SUMO's FCD writer frees buffers of MiBs: back to the OS
     die_with_parent()
+    # libsumo imports traci, which imports sumolib's network reader, which imports pyproj
+    # where it is installed (0.06-0.1 s) for coordinate transforms this process never makes:
+    # not here (sumolib takes a failed import as pyproj missing)
+    sys.modules.setdefault("pyproj", None)
     import libsumo  # noqa: F401  (while the run prepares its job)
 
     import hvsumo.sumo.control  # noqa: F401  (numpy)
