@@ -48,7 +48,7 @@ def test_kernel_is_drive_step(ballistic):
     speed = np.concatenate([[0.0, 0.0, 30.0], rng.uniform(0, 30, n - 3)])
     slope_deg = np.degrees(np.arctan(np.concatenate([[0.08, -0.08, -0.07],
                                                      rng.uniform(-0.10, 0.10, n - 3)])))
-    v_next, full, held, _, engine_kw, service_kw = _kernel(
+    v_next, full, held, _, changed, engine_kw, service_kw = _kernel(
         index, speed, slope_deg, np.full(n, np.inf), np.full(n, -np.inf), ballistic)
     grade = np.tan(np.radians(slope_deg))
     fleet = DriveCoefficients.of(stack_trucks(TRUCKS))
@@ -62,7 +62,7 @@ def test_kernel_is_drive_step(ballistic):
     np.testing.assert_allclose(service_kw, ref.service_brake_w / 1e3, rtol=1e-9, atol=1e-9)
     # no command yet (inf): a truck's first step, which SUMO's insertion set, is not counted
     # as driven at full throttle
-    assert held.all()
+    assert held.all() and changed.all()
 
 
 def test_kernel_uphill_is_full_throttle_step():
@@ -96,3 +96,16 @@ def test_kernel_desired_speed_and_held_back():
     assert desired[1] == pytest.approx(max(v_next[1], DESCENT))
     assert retell.tolist() == [True, True, False] and desired[2] == told
     assert held.tolist() == [True, False, False]
+
+
+def test_a_truck_at_its_limiter_keeps_its_command():
+    # SUMO holds a command until it is changed (shared reference, sumo_notes): the kernel
+    # flags only the commands that changed, and a truck cruising at its limiter on the flat
+    # with that command keeps it
+    limiter = TRUCKS[1].max_speed
+    index = np.array([1, 1])
+    speed = np.array([limiter, 15.0])
+    command = np.array([limiter, 15.0])
+    v_next, *_, changed, _, _ = _kernel(index, speed, np.zeros(2), command, np.full(2, limiter))
+    assert v_next[0] == limiter and v_next[1] > 15.0
+    assert changed.tolist() == [False, True]

@@ -164,7 +164,7 @@ class TruckController:
         # throttle (its crawl speed, at least its next command, at most its limiter); told
         # again when it moved by more than DESIRED_SPEED_STEP or the command would pass the
         # value SUMO has (its maxSpeed caps the speed)
-        v_next, needs_throttle, held_back, retell, engine_kw, service_kw = control_step(
+        v_next, needs_throttle, held_back, retell, changed, engine_kw, service_kw = control_step(
             speed, slope, self._taken, self._command, self._desired, self.descent_speed,
             self.step_s, self.ballistic, SERVICE_DECELERATION, HELD_BACK_TOLERANCE,
             self._crawl_table, DESIRED_GRADES[0], DESIRED_GRADE_STEP, len(DESIRED_GRADES),
@@ -172,7 +172,13 @@ class TruckController:
         desired = self._desired
         for i in np.flatnonzero(retell).tolist():  # before the command, as a truck's cap
             v_api.setMaxSpeed(ids[i], float(desired[i]))
-        deque(map(v_api.setSpeed, ids, v_next.tolist()), maxlen=0)  # setSpeed for each truck
+        # setSpeed where the command changed (SUMO holds a command until it is changed: a
+        # truck at its limiter or at the descent speed keeps its own)
+        if changed.all():
+            deque(map(v_api.setSpeed, ids, v_next.tolist()), maxlen=0)
+        else:
+            for i in np.flatnonzero(changed).tolist():
+                v_api.setSpeed(ids[i], float(v_next[i]))
         self._command = v_next
         if self.log is not None:
             step = round(self.sim.simulation.getTime() / self.step_s) - 1

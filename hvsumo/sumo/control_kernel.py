@@ -110,9 +110,10 @@ def control_step(speed, slope_deg, trucks, command, desired, descent_speed, step
     -------
     v_next : numpy.ndarray
         Speed to command [m/s] (drive_step's v₁).
-    full_throttle, held_back, retell : numpy.ndarray
+    full_throttle, held_back, retell, command_changed : numpy.ndarray
         bool: drive_step's flag; the truck was slower than its last command; its desired
-        speed (the new value in *desired*) must be told to SUMO.
+        speed (the new value in *desired*) must be told to SUMO; *v_next* differs from its
+        last command (SUMO holds a command until it is changed, so only these are told).
     engine_kw, service_kw : numpy.ndarray
         Engine-brake and service-brake power of the step [kW].
     """
@@ -121,6 +122,7 @@ def control_step(speed, slope_deg, trucks, command, desired, descent_speed, step
     full_throttle = np.empty(n, np.bool_)
     held_back = np.empty(n, np.bool_)
     retell = np.empty(n, np.bool_)
+    command_changed = np.empty(n, np.bool_)
     engine_kw = np.zeros(n)
     service_kw = np.zeros(n)
     for i in range(n):
@@ -148,6 +150,7 @@ def control_step(speed, slope_deg, trucks, command, desired, descent_speed, step
         v_next[i] = v1
         full_throttle[i] = v_full < cap
         held_back[i] = v0 < command[i] - held_back_tolerance
+        command_changed[i] = v1 != command[i]
         # the desired speed: the crawl speed on this grade (at most the limiter), at most the
         # target, at least the command
         position = min(max((g - grade_0) / grade_step, 0.0), n_grades - 1)
@@ -159,7 +162,7 @@ def control_step(speed, slope_deg, trucks, command, desired, descent_speed, step
         retell[i] = abs(wanted - desired[i]) > desired_speed_step or v1 > desired[i]
         if retell[i]:
             desired[i] = wanted
-    return v_next, full_throttle, held_back, retell, engine_kw, service_kw
+    return v_next, full_throttle, held_back, retell, command_changed, engine_kw, service_kw
 
 
 def warm_up() -> None:
