@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from hvsumo.dynamics import (
+    _TINY_SPEED,
     GRAVITY,
     AccelerationCoefficients,
     _angle,
@@ -48,8 +49,6 @@ from hvsumo.dynamics import (
 #: truck ``decel`` of 4.0 m/s² and the 3.4 m/s² comfortable deceleration of AASHTO's
 #: stopping-sight distance).
 SERVICE_DECELERATION = 1.0
-#: Speed below which a force is taken at this speed instead [m/s] (avoids P/0).
-_TINY_SPEED = 1e-9
 
 
 @dataclass(frozen=True)
@@ -168,11 +167,6 @@ def brake_split(truck, speed: ArrayLike, retarding_force_n: ArrayLike
     return engine, force - engine
 
 
-def _coasting_acceleration(c: AccelerationCoefficients, v, cos, sin) -> np.ndarray:
-    """a [m/s²] with no tractive and no braking force: −(F_D + F_R + F_G) / m_e."""
-    return -(c.k_drag * v * v + cos * (c.k_rolling * (c.c2_per_ms * v + c.c3)) + sin * c.k_grade)
-
-
 def drive_step(coefficients: DriveCoefficients, speed: ArrayLike, grade: ArrayLike, step_s: float,
                max_speed: ArrayLike, target_speed: ArrayLike = np.inf, ballistic: bool = False,
                max_deceleration: float = SERVICE_DECELERATION) -> DriveStep:
@@ -232,10 +226,8 @@ def drive_step(coefficients: DriveCoefficients, speed: ArrayLike, grade: ArrayLi
     g = np.asarray(grade, dtype=float)
     cos, sin = _angle(g)
     cap = np.minimum(max_speed, target_speed)
-    # the full-throttle and the coasting step in one evaluation, on a last axis of two
-    both = step_speed(c.motion.throttle_and_coast, v0[..., None], cos[..., None],
-                      sin[..., None], step_s, ballistic)
-    v_full, v_coast = both[..., 0], both[..., 1]
+    v_full = step_speed(c.motion, v0, cos, sin, step_s, ballistic)
+    v_coast = step_speed(c.motion.coasting, v0, cos, sin, step_s, ballistic)
 
     lowest = np.minimum(v_full, cap)
     allowed = np.maximum(cap, v0 - max_deceleration * step_s)
@@ -250,7 +242,7 @@ def drive_step(coefficients: DriveCoefficients, speed: ArrayLike, grade: ArrayLi
                          engine_brake_w=zero, service_brake_w=zero)
     # brake power: coasting-force work over Δx less the kinetic-energy gain, per second
     moved = 0.5 * (v0 + v1) if ballistic else v1                     # Δx/Δt [m/s]
-    a_coast = _coasting_acceleration(c.motion, 0.5 * (v0 + v1), cos, sin)
+    a_coast = c.motion.coasting.acceleration(0.5 * (v0 + v1), cos, sin)
     power = c.effective_mass_kg * (a_coast * moved - (v1 * v1 - v0 * v0) / (2.0 * step_s))
     power = np.where(braking, np.maximum(power, 0.0), 0.0)
     engine_force, _ = brake_split(c, moved, power / np.maximum(moved, _TINY_SPEED))

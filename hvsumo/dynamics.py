@@ -26,7 +26,8 @@ from hvsumo.errors import InputError
 GRAVITY = 9.80665
 #: Altitude coefficient of the air-density factor C_h = 1 − 8.5e−5·H [1/m] (Rakha et al. 2001).
 ALTITUDE_COEFFICIENT = 8.5e-5
-#: Speed below which the tractive force is the traction (adhesion) limit [m/s].
+#: Speed below which a force is taken at this speed (no P/v at standstill: there the tractive
+#: force is the traction (adhesion) limit, and hvsumo.braking's engine brake its cap) [m/s].
 _TINY_SPEED = 1e-9
 #: A truck slower than this that cannot accelerate on its grade has stalled [m/s].
 STALL_SPEED = 0.1
@@ -306,15 +307,14 @@ class AccelerationCoefficients:
                                            for f in fields(self)})
 
     @cached_property
-    def throttle_and_coast(self) -> AccelerationCoefficients:
-        """These coefficients twice, stacked on a new last axis: ``[..., 0]`` at full throttle,
-        ``[..., 1]`` coasting (k_power = k_traction = 0: no tractive force, so
-        a = −(F_D + F_R + F_G)/m_e), to evaluate both in one call (computed once per object)."""
-        coasting_zero = ("k_power", "k_traction")
+    def coasting(self) -> AccelerationCoefficients:
+        """These coefficients with no tractive force (k_power = k_traction = 0), so that
+        :meth:`acceleration` gives the coasting a = −(F_D + F_R + F_G)/m_e (computed once per
+        object)."""
         return AccelerationCoefficients(**{
-            f.name: np.stack([value, np.zeros_like(value) if f.name in coasting_zero else value],
-                             axis=-1)
-            for f in fields(self) for value in (np.asarray(getattr(self, f.name), float),)})
+            f.name: np.zeros_like(np.asarray(getattr(self, f.name), float))
+            if f.name in ("k_power", "k_traction") else getattr(self, f.name)
+            for f in fields(self)})
 
     def traction(self, speed: ArrayLike) -> np.ndarray:
         """Available tractive force over effective mass F_T/m_e [m/s²] at speed [m/s]."""
@@ -434,8 +434,7 @@ def step_speed(coefficients: AccelerationCoefficients, v0: np.ndarray, cos: Arra
     vehicle, with a(v) = ``coefficients.acceleration`` evaluated at v₀ (predictor) and then at
     the step's mean speed (v₀ + v₁)/2 (corrector): Euler v₁ = a·Δt + sqrt((a·Δt)² + v₀²),
     ballistic v₁ = max(v₀ + a·Δt, 0). *v0* [m/s] and the grade's *cos*, *sin* broadcast
-    against the coefficients (e.g. :attr:`AccelerationCoefficients.throttle_and_coast` with
-    ``v0[..., None]``).
+    against the coefficients (:attr:`AccelerationCoefficients.coasting`: the coasting step).
     """
     def advance(a):
         if ballistic:

@@ -79,7 +79,7 @@ class TruckController:
     -----
     A truck enters the controller when SUMO reports it departed and leaves when SUMO reports
     it arrived; per step the Python cost is three libsumo calls per plugin truck (getSpeed,
-    getSlope, setSpeed) and one call of the compiled
+    getSlope and, where its command changed, setSpeed) and one call of the compiled
     :func:`~hvsumo.sumo.control_kernel.control_step` over the trucks.
     """
 

@@ -25,12 +25,11 @@ import numpy as np
 from numba import njit
 
 from hvsumo.braking import DriveCoefficients
+from hvsumo.dynamics import _TINY_SPEED
 
 #: Columns of the per-truck matrix of :func:`truck_columns` (one row per controlled truck).
 COLUMNS = ("k_power", "k_traction", "k_drag", "k_rolling", "c2_per_ms", "c3", "k_grade",
            "effective_mass_kg", "engine_brake_w", "traction_limit_n", "max_speed", "table_row")
-#: Speed below which a force is taken at this speed [m/s] (hvsumo.dynamics, hvsumo.braking).
-_TINY_SPEED = 1e-9
 
 
 def truck_columns(coefficients: DriveCoefficients, max_speed: np.ndarray,
@@ -56,7 +55,7 @@ def truck_columns(coefficients: DriveCoefficients, max_speed: np.ndarray,
 @njit(cache=True, nogil=True)
 def _acceleration(k, v, cos, sin, traction):
     """a [m/s²] of truck row *k* at speed v [m/s] (AccelerationCoefficients.acceleration);
-    *traction* False: coasting, no tractive force (braking._coasting_acceleration)."""
+    *traction* False: coasting, no tractive force (AccelerationCoefficients.coasting)."""
     pull = min(k[0] / max(v, _TINY_SPEED), k[1]) if traction else 0.0
     return pull - k[2] * v * v - cos * (k[3] * (k[4] * v + k[5])) - sin * k[6]
 
