@@ -109,3 +109,15 @@ def test_a_truck_at_its_limiter_keeps_its_command():
     v_next, *_, changed, _, _ = _kernel(index, speed, np.zeros(2), command, np.full(2, limiter))
     assert v_next[0] == limiter and v_next[1] > 15.0
     assert changed.tolist() == [False, True]
+
+
+def test_kernel_names_a_wrong_array():
+    # the C loop reads raw buffers: an array of another type or length is refused by name, never
+    # read past its end
+    n = 3
+    index = np.zeros(n, int)
+    good = np.full(n, 10.0)
+    with pytest.raises(ValueError, match=r"speed: expected items of format 'd', got format 'f'"):
+        _kernel(index, good.astype(np.float32), good * 0, np.full(n, np.inf), np.full(n, -np.inf))
+    with pytest.raises(ValueError, match=r"slope_deg: expected 3 items"):
+        _kernel(index, good, good[:2] * 0, np.full(n, np.inf), np.full(n, -np.inf))

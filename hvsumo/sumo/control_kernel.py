@@ -11,21 +11,18 @@ those numpy functions. Those stay the documented model.
 
 Why compiled: on a dozen trucks the numpy functions cost about 140 calls of numpy per step, each
 about a microsecond of call overhead whatever the arrays' length: about 1 s of SUMO's stepping
-in the bundled interchange hour (7,200 steps), against a few microseconds per step here. numba
-compiles the kernel on its first call and caches it beside this file (or, where that folder is
-read-only, in the user's cache folder), so later runs load it in a fraction of a second; the
-stepping process loads it while the run prepares its job (:func:`warm_up`).
+in the bundled interchange hour (7,200 steps), against a few microseconds per step here. The
+loop is C (``_control_step.c``, a CPython extension built with the package: a C compiler at
+install, no compiler or cache at run time), so the stepping process imports it in a millisecond.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from numba import njit
 
 from hvsumo.braking import DriveCoefficients
 from hvsumo.dynamics import _TINY_SPEED
+from hvsumo.sumo import _control_step
 
 #: Columns of the per-truck matrix of :func:`truck_columns` (one row per controlled truck).
 COLUMNS = ("k_power", "k_traction", "k_drag", "k_rolling", "c2_per_ms", "c3", "k_grade",
@@ -52,33 +49,11 @@ def truck_columns(coefficients: DriveCoefficients, max_speed: np.ndarray,
                             max_speed, table_row]).astype(float)
 
 
-@njit(cache=True, nogil=True)
-def _acceleration(k, v, cos, sin, traction):
-    """a [m/s²] of truck row *k* at speed v [m/s] (AccelerationCoefficients.acceleration);
-    *traction* False: coasting, no tractive force (AccelerationCoefficients.coasting)."""
-    pull = min(k[0] / max(v, _TINY_SPEED), k[1]) if traction else 0.0
-    return pull - k[2] * v * v - cos * (k[3] * (k[4] * v + k[5])) - sin * k[6]
-
-
-@njit(cache=True, nogil=True)
-def _step_speed(k, v0, cos, sin, traction, step_s, ballistic):
-    """v₁ [m/s] of hvsumo.dynamics.step_speed: predictor at v₀, corrector at (v₀ + v₁)/2."""
-    v1 = v0
-    for mean in (False, True):
-        a = _acceleration(k, 0.5 * (v0 + v1) if mean else v0, cos, sin, traction)
-        if ballistic:
-            v1 = max(v0 + a * step_s, 0.0)
-        else:
-            a_dt = a * step_s
-            v1 = a_dt + math.sqrt(a_dt * a_dt + v0 * v0)
-    return v1
-
-
-@njit(cache=True, nogil=True)
 def control_step(speed, slope_deg, trucks, command, desired, descent_speed, step_s, ballistic,
                  max_deceleration, held_back_tolerance, crawl_table, grade_0, grade_step,
                  n_grades, desired_speed_step):
-    """One step of the controller's arithmetic for n trucks (all arrays of length n).
+    """One step of the controller's arithmetic for n trucks (all arrays of length n,
+    C-contiguous float64; a ValueError names an array of another type or length).
 
     Parameters
     ----------
@@ -116,56 +91,15 @@ def control_step(speed, slope_deg, trucks, command, desired, descent_speed, step
     engine_kw, service_kw : numpy.ndarray
         Engine-brake and service-brake power of the step [kW].
     """
-    n = speed.shape[0]
+    n = len(speed)
     v_next = np.empty(n)
-    full_throttle = np.empty(n, np.bool_)
-    held_back = np.empty(n, np.bool_)
-    retell = np.empty(n, np.bool_)
-    command_changed = np.empty(n, np.bool_)
-    engine_kw = np.zeros(n)
-    service_kw = np.zeros(n)
-    for i in range(n):
-        k = trucks[i]
-        v0 = speed[i]
-        g = math.tan(math.radians(slope_deg[i]))
-        hyp = math.sqrt(1.0 + g * g)
-        cos, sin = 1.0 / hyp, g / hyp
-        target = descent_speed if g < 0 else np.inf
-        cap = min(k[10], target)
-        v_full = _step_speed(k, v0, cos, sin, True, step_s, ballistic)
-        v_coast = _step_speed(k, v0, cos, sin, False, step_s, ballistic)
-        allowed = max(cap, v0 - max_deceleration * step_s)
-        if not g < 0:
-            allowed = max(allowed, v_coast)
-        v1 = min(max(v_coast, min(v_full, cap)), allowed)
-        if v_coast > allowed:  # braking: what the step's energy balance leaves to the brakes
-            moved = 0.5 * (v0 + v1) if ballistic else v1
-            a_coast = _acceleration(k, 0.5 * (v0 + v1), cos, sin, False)
-            power = max(k[7] * (a_coast * moved - (v1 * v1 - v0 * v0) / (2.0 * step_s)), 0.0)
-            force = max(power / max(moved, _TINY_SPEED), 0.0)
-            engine_force = min(force, min(k[8] / max(moved, _TINY_SPEED), k[9]))
-            engine = min(engine_force * moved, power)
-            engine_kw[i], service_kw[i] = engine / 1e3, (power - engine) / 1e3
-        v_next[i] = v1
-        full_throttle[i] = v_full < cap
-        held_back[i] = v0 < command[i] - held_back_tolerance
-        command_changed[i] = v1 != command[i]
-        # the desired speed: the crawl speed on this grade (at most the limiter), at most the
-        # target, at least the command
-        position = min(max((g - grade_0) / grade_step, 0.0), n_grades - 1)
-        low = int(position)
-        w = position - low
-        at = int(k[11]) + low
-        crawl = (1 - w) * crawl_table[at] + w * crawl_table[at + 1]
-        wanted = max(v1, min(crawl, target))
-        retell[i] = abs(wanted - desired[i]) > desired_speed_step or v1 > desired[i]
-        if retell[i]:
-            desired[i] = wanted
+    flags = np.empty((4, n), np.bool_)
+    power_kw = np.empty((2, n))
+    full_throttle, held_back, retell, command_changed = flags
+    engine_kw, service_kw = power_kw
+    _control_step.control_step(
+        speed, slope_deg, trucks, command, desired, crawl_table, v_next, full_throttle,
+        held_back, retell, command_changed, engine_kw, service_kw, _TINY_SPEED, descent_speed,
+        step_s, ballistic, max_deceleration, held_back_tolerance, grade_0, grade_step, n_grades,
+        desired_speed_step)
     return v_next, full_throttle, held_back, retell, command_changed, engine_kw, service_kw
-
-
-def warm_up() -> None:
-    """Compile or load :func:`control_step` (the stepping process calls this ahead of its job)."""
-    one = np.ones(1)
-    control_step(one, one, np.ones((1, len(COLUMNS))), one.copy(), one.copy(), np.inf, 1.0,
-                 False, 1.0, 1e-6, np.ones(2), 0.0, 1.0, 1, 0.1)

@@ -227,9 +227,6 @@ def main() -> None:
 
     import hvsumo.sumo.control  # noqa: F401  (numpy)
     import hvsumo.sumo.simulation  # noqa: F401
-    from hvsumo.sumo.control_kernel import warm_up
-
-    warm_up()  # the controller's compiled step loaded (or compiled once) ahead of the job
 
     data = sys.stdin.buffer.read()
     if not data:
