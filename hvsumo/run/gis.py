@@ -16,12 +16,12 @@
 
 Coordinates
 -----------
-A SUMO network records its projection in its ``<location>`` element (:func:`network_crs`):
-``projParameter`` is a PROJ string (``!`` when the network has none) and ``netOffset`` the shift
-SUMO added to the projected coordinates, so network = projected + netOffset. Where the network has
-a projection the layers are written in it (projected = network − netOffset); where it has none
-the layers have no CRS and are in network coordinates. The tables' own ``x_m``, ``y_m``, ``z_m``
-columns are kept as they are: network coordinates [m].
+A SUMO network records its projection in its ``<location>`` element
+(:func:`~hvsumo.sumo.net_file.network_crs`): ``projParameter`` is a PROJ string (``!`` when the
+network has none) and ``netOffset`` the shift SUMO added to the projected coordinates, so network =
+projected + netOffset. Where the network has a projection the layers are written in it (projected =
+network − netOffset); where it has none the layers have no CRS and are in network coordinates. The
+tables' own ``x_m``, ``y_m``, ``z_m`` columns are kept as they are: network coordinates [m].
 
 The CRS is written as an EPSG code where pyproj identifies one (``CRS.to_epsg()``, which is also
 what pyogrio does when writing), otherwise as WKT. A datum-less PROJ string such as
@@ -31,10 +31,7 @@ what pyogrio does when writing), otherwise as WKT. A datum-less PROJ string such
 
 from __future__ import annotations
 
-import gzip
-import math
 import warnings
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +39,7 @@ import pandas as pd
 
 from hvsumo.errors import InputError, describe, require_columns
 from hvsumo.files import atomic_path
+from hvsumo.sumo.net_file import network_crs
 
 #: Layer names in the GeoPackage.
 RECEIVERS_LAYER = "receivers"
@@ -56,74 +54,6 @@ BUILDINGS_LAYER = "buildings"
 
 #: Columns a receivers table needs: its position in network coordinates [m].
 RECEIVER_XYZ = ("x_m", "y_m", "z_m")
-
-
-def _open_xml(path: Path):
-    """*path* opened for reading as bytes, gunzipped if it is gzip (by its magic bytes)."""
-    with path.open("rb") as f:
-        gzipped = f.read(2) == b"\x1f\x8b"
-    return gzip.open(path, "rb") if gzipped else path.open("rb")
-
-
-def _location(net_file: Path) -> dict[str, str] | None:
-    """The attributes of the first ``<location>`` element of *net_file*, or None if it has none.
-
-    Parses only up to that element (SUMO writes it first), clearing what it has read.
-    """
-    try:
-        with _open_xml(net_file) as f:
-            root = None
-            for event, elem in ET.iterparse(f, events=("start", "end")):
-                if root is None:
-                    root = elem
-                if elem.tag.rpartition("}")[2] == "location":
-                    return dict(elem.attrib)
-                if event == "end" and root is not None:
-                    root.clear()  # keep memory flat on a big net without a <location>
-    except FileNotFoundError:
-        raise InputError("network file not found; expected a SUMO .net.xml",
-                         str(net_file)) from None
-    except (ET.ParseError, OSError, EOFError) as err:
-        raise InputError(f"not a SUMO .net.xml ({describe(err)})", str(net_file)) from None
-    return None
-
-
-def network_crs(net_file: str | Path) -> tuple[str | None, tuple[float, float]]:
-    """The projection and offset of a SUMO network, from its ``<location>`` element.
-
-    Parameters
-    ----------
-    net_file : str or pathlib.Path
-        A SUMO ``.net.xml`` (or gzipped ``.net.xml.gz``). Only the file's start is read.
-
-    Returns
-    -------
-    crs : str or None
-        The element's ``projParameter`` (a PROJ string such as ``+proj=utm +zone=56 +south
-        +ellps=GRS80 +units=m +no_defs``, or any other input :func:`pyproj.CRS.from_user_input`
-        takes); None when it is ``!``, empty or missing (the network has no projection).
-    net_offset : tuple of float
-        ``netOffset`` (x, y) [m]; (0, 0) when missing. SUMO's network coordinates are the
-        projected coordinates plus this offset, so projected = network − net_offset.
-
-    Raises
-    ------
-    InputError
-        If the file is missing, is not XML, or its ``netOffset`` is not two finite numbers.
-    """
-    net_file = Path(net_file)
-    attrs = _location(net_file) or {}
-    proj = attrs.get("projParameter", "").strip()
-    crs = None if proj in ("", "!") else proj
-    text = attrs.get("netOffset", "0,0")
-    try:
-        offset = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        offset = ()
-    if len(offset) != 2 or not all(math.isfinite(v) for v in offset):
-        raise InputError(f"location netOffset: expected 'x,y' in metres, got {text!r}",
-                         str(net_file))
-    return crs, (offset[0], offset[1])
 
 
 def _pyproj_crs(proj: str, source: str):

@@ -59,7 +59,7 @@ from hvsumo.noise_map import (
 )
 from hvsumo.octaves import octave_a_weighting
 from hvsumo.road_attenuation import road_attenuation
-from hvsumo.run.receivers import TABLE_STEP_M, LaneBins
+from hvsumo.run.receiver_placement import TABLE_STEP_M, LaneBins
 from hvsumo.run.site import Site
 from hvsumo.scenario import FacadeReceivers, PropagationSpec, ReceiverGrid
 from hvsumo.sumo.layout import NetworkLayout
@@ -127,9 +127,10 @@ def _road_lines(layout: NetworkLayout, grid: ReceiverGrid, where: str, source: s
 
 
 def road_surface(layout: NetworkLayout) -> np.ndarray:
-    """(n, 3) points on the road surface every :data:`~hvsumo.run.receivers.TABLE_STEP_M` [m],
-    where a point's height is taken from as a receiver's: a corridor's reference line (the
-    northbound centre line), or every lane of any other network."""
+    """(n, 3) points on the road surface every
+    :data:`~hvsumo.run.receiver_placement.TABLE_STEP_M` [m], where a point's height is taken
+    from as a receiver's: a corridor's reference line (the northbound centre line), or every
+    lane of any other network."""
     if layout.network is not None:
         return LaneBins(layout).points
     return layout.centre_at(layout.roads[0], np.arange(0.0, layout.length_m + TABLE_STEP_M / 2,

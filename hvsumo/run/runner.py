@@ -19,6 +19,8 @@ import math
 import sys
 import threading
 import time
+from collections.abc import Callable
+from concurrent.futures import Future
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -56,6 +58,7 @@ from hvsumo.sumo_inputs import VehicleTypes, read_vtypes, resolve_vehicle_types
 if TYPE_CHECKING:
     import pandas as pd
 
+    from hvsumo.run.receivers import ReceiverPass
     from hvsumo.run.sinks import RunSinks
     from hvsumo.run.vehicle_steps import FcdDecoder
 
@@ -255,10 +258,10 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     for line in notices:
         print(f"hvsumo: {line}", file=sys.stderr)
     layout = NetworkLayout.from_net(net)
-    receivers = None
     placed = scenario.receivers if layout.corridor else _anywhere(scenario.receivers)
-    if placed:  # placed (and checked, with their site) before anything is written
-        receivers = _receiver_pass(scenario, types, layout, net, placed)
+    # placed (and checked, with their site) before anything is written; their pass (pandas,
+    # the tables) is built while SUMO steps
+    receiver_pass = _receiver_pass(scenario, types, layout, net, placed) if placed else None
     # the receiver grids and façade receivers placed (and checked) before anything is written
     maps = _place_maps(scenario, layout, net) \
         if scenario.receiver_grids or scenario.facade_receivers else None
@@ -296,8 +299,10 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
             process, sumo_dir, out, scenario, ctx.metadata,
             scenario_profile(scenario, layout) if layout.corridor else None)
         started = time.perf_counter()
-        # while SUMO steps, this process imports what the passes and the outputs need
-        warm_up = threading.Thread(target=_import_outputs, args=(scenario, receivers),
+        # while SUMO steps, this process imports what the passes and the outputs need and
+        # builds the receivers' pass
+        built: Future = Future()
+        warm_up = threading.Thread(target=_import_outputs, args=(scenario, receiver_pass, built),
                                    name="hvsumo imports", daemon=True)
         warm_up.start()
         if figures is not None and not (scenario.receiver_grids or scenario.facade_receivers):
@@ -311,6 +316,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         stepped = step_sumo(job, stop) if gui else step_child.run(job, stop, sumo_dir)
         timing = RunTiming(started, time.perf_counter() - started)
         warm_up.join()
+        receivers = built.result()
         return_large_blocks(PASSES_MMAP_THRESHOLD_BYTES)  # large blocks back to the OS
         sinks, partial = None, stepped.partial
         try:
@@ -330,19 +336,27 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
 
 
 def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayout, net: Path,
-                   placed: tuple):
-    """The receivers' pass (pandas only for them): their site (:func:`~hvsumo.run.site.
-    build_site`: the DEM, barriers, buildings and ground areas) and their tables."""
-    from hvsumo.run.receivers import ReceiverPass, place_receivers
+                   placed: tuple) -> Callable[[], ReceiverPass]:
+    """The receivers placed and their site built (:func:`~hvsumo.run.site.build_site`: the
+    DEM, barriers, buildings and ground areas), which raise what is wrong with them; and what
+    builds their pass (pandas only for it) once SUMO has its job."""
+    from hvsumo.run.receiver_placement import receiver_columns
     from hvsumo.run.site import build_site
 
     source = str(scenario.path)
     spec = scenario.propagation
-    sites = place_receivers(placed, layout, source, spec.cutoff_m)
-    site = build_site(spec, layout, net, sites[["x_m", "y_m"]].to_numpy(), sites.name, source)
-    return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
-                        tuple(types.heavy_axles), scenario.start_clock_s, source,
-                        source_heights=types.source_heights(scenario.emission), site=site)
+    sites = receiver_columns(placed, layout, source, spec.cutoff_m)
+    site = build_site(spec, layout, net, np.column_stack([sites["x_m"], sites["y_m"]]),
+                      sites["name"], source)
+
+    def build() -> ReceiverPass:
+        from hvsumo.run.receivers import ReceiverPass
+
+        return ReceiverPass(placed, spec, layout, scenario.step_s, types.all_types,
+                            tuple(types.heavy_axles), scenario.start_clock_s, source,
+                            source_heights=types.source_heights(scenario.emission), site=site)
+
+    return build
 def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame:
     """The barriers' and buildings' insertion loss at the receivers, by the energy path
     (:func:`~hvsumo.run.insertion_loss.insertion_loss`)."""
@@ -590,10 +604,18 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
     return sinks, partial, decoder
 
 
-def _import_outputs(scenario: Scenario, receivers) -> None:
-    """Import the modules of the passes and of the run's outputs and build the receivers'
-    tables (a thread, while SUMO steps in its own process: the imports cost about a second,
-    the tables over terrain and screens a few, that are then not waited for)."""
+def _import_outputs(scenario: Scenario, receiver_pass: Callable[[], ReceiverPass] | None,
+                    built: Future) -> None:
+    """Build the receivers' pass (*built*'s result: it, or None without receivers), import
+    the modules of the passes and of the run's outputs and build the receivers' tables (a
+    thread, while SUMO steps in its own process: the imports cost about a second, the tables
+    over terrain and screens a few, that are then not waited for)."""
+    try:
+        receivers = None if receiver_pass is None else receiver_pass()
+    except BaseException as err:  # raised again by the run after the join
+        built.set_exception(err)
+        return
+    built.set_result(receivers)
     import pyarrow.parquet  # noqa: F401
 
     import hvsumo.run.sinks  # noqa: F401  (pandas)

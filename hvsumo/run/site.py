@@ -36,6 +36,7 @@ from hvsumo.errors import InputError
 from hvsumo.scenario import PropagationSpec
 from hvsumo.site_inputs import BarrierSpec, read_site_file
 from hvsumo.sumo.layout import NetworkLayout
+from hvsumo.sumo.net_file import network_crs
 from hvsumo.terrain import Terrain
 
 #: Spacing of the vertices of a barrier given along the corridor [m of chainage].
@@ -207,7 +208,6 @@ def place_terrain(path: Path, net: Path, where: tuple[np.ndarray, np.ndarray],
     """The DEM *path* as a Terrain in the coordinates of the network *net* (module notes);
     *where*: the receivers' and the heard road's plan points (the area a resampled DEM covers).
     """
-    from hvsumo.run.gis import network_crs
     from hvsumo.terrain_file import terrain_from_geotiff
 
     proj, offset = network_crs(net)
@@ -274,8 +274,6 @@ def build_site(propagation: PropagationSpec, layout: NetworkLayout, net: Path,
     source : str
         The scenario file (for the errors).
     """
-    from hvsumo.run.gis import network_crs
-
     road = road_points(layout)
     heard = np.zeros(len(road), bool)
     for k in range(len(receivers_xy)):
