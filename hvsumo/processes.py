@@ -7,6 +7,11 @@ terminal's Ctrl-C reaches the whole process group: the run decides what a stop m
 SIGTERM when its parent dies. Its job comes through its stdin (pickled), and its result goes to
 a pickle file written whole (renamed into place), so a child that dies leaves no result rather
 than half of one.
+
+SUMO's stepping is what a run waits for; the figures' processes and the run's imports thread
+work beside it, and with more of them than cores (two figures' processes and the imports at
+the start of a run on two cores) the scheduler would share SUMO's core among them. They lower
+their own priority (:func:`yield_to_sumo`), so they take what SUMO leaves.
 """
 
 from __future__ import annotations
@@ -17,9 +22,14 @@ import pickle
 import signal
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 from hvsumo.errors import InputError, SimulationError, describe
+
+#: How much nicer than the rest of the run the work beside SUMO's stepping runs (Unix nice
+#: levels: 10 gives it about a tenth of a contended core against SUMO's stepping).
+HELPER_NICENESS = 10
 
 #: What every child runs first: SIGINT ignored before anything is imported.
 IGNORE_SIGINT = "import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
@@ -33,6 +43,21 @@ def start_child(code: str, *args: str, **popen) -> subprocess.Popen:
         p for p in (package_root, os.environ.get("PYTHONPATH")) if p)}
     return subprocess.Popen([sys.executable, "-c", IGNORE_SIGINT + code, *args], env=env,
                             **popen)
+
+
+def yield_to_sumo() -> None:
+    """Lower the calling thread's priority by :data:`HELPER_NICENESS` (Linux, where nice is per
+    thread; elsewhere the process's, from its main thread only). A no-op where the system
+    refuses."""
+    if sys.platform.startswith("linux"):
+        who = threading.get_native_id()
+    elif threading.current_thread() is threading.main_thread():
+        who = 0  # the process
+    else:
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        niceness = os.getpriority(os.PRIO_PROCESS, who)
+        os.setpriority(os.PRIO_PROCESS, who, min(niceness + HELPER_NICENESS, 19))
 
 
 def die_with_parent() -> None:

@@ -61,3 +61,28 @@ def test_more_children_start_once_the_first_is_idle_and_draw_when_told(tmp_path)
             figures.submit(os.getpid)
         pids = figures.result()
     assert len(pids) == 7 and all(isinstance(p, int) for p in pids)
+
+
+@pytest.mark.skipif(not hasattr(os, "getpriority"), reason="no Unix priorities")
+def test_it_draws_below_sumo_s_priority(tmp_path):
+    # the figures share the cores with SUMO's stepping, which the run waits for: they run
+    # HELPER_NICENESS nice levels below the run (hvsumo.processes.yield_to_sumo)
+    from hvsumo.processes import HELPER_NICENESS, yield_to_sumo
+
+    mine = os.getpriority(os.PRIO_PROCESS, 0)
+    with FigureProcess(tmp_path) as figures:
+        figures.submit(os.getpriority, os.PRIO_PROCESS, 0)
+        assert figures.result() == [min(mine + HELPER_NICENESS, 19)]
+    # in a thread (the run's imports beside SUMO) only that thread yields
+    seen = []
+
+    def helper():
+        yield_to_sumo()
+        seen.append(os.getpriority(os.PRIO_PROCESS, threading.get_native_id()))
+
+    thread = threading.Thread(target=helper)
+    thread.start()
+    thread.join()
+    if os.uname().sysname == "Linux":
+        assert seen == [min(mine + HELPER_NICENESS, 19)]
+    assert os.getpriority(os.PRIO_PROCESS, 0) == mine

@@ -32,6 +32,7 @@ from hvsumo.processes import (
     read_result,
     start_child,
     write_result,
+    yield_to_sumo,
 )
 
 #: The children's code.
@@ -189,6 +190,7 @@ def main() -> None:
     returned by index, or the first error, to the result file argv[1]
     (:func:`~hvsumo.processes.write_result`)."""
     die_with_parent()
+    yield_to_sumo()  # SUMO's stepping first (hvsumo.processes)
     import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
 
     ask = os.fdopen(os.dup(1), "wb", buffering=0)

@@ -32,6 +32,7 @@ from hvsumo.allocator import release_free_memory, return_large_blocks
 from hvsumo.errors import InputError
 from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
+from hvsumo.processes import yield_to_sumo
 from hvsumo.profile import GradeProfile
 from hvsumo.run.figure_jobs import RunFigures
 from hvsumo.run.figure_process import FIGURE_WORKERS, FigureProcess
@@ -609,7 +610,9 @@ def _import_outputs(scenario: Scenario, receiver_pass: Callable[[], ReceiverPass
     """Build the receivers' pass (*built*'s result: it, or None without receivers), import
     the modules of the passes and of the run's outputs and build the receivers' tables (a
     thread, while SUMO steps in its own process: the imports cost about a second, the tables
-    over terrain and screens a few, that are then not waited for)."""
+    over terrain and screens a few, that are then not waited for), below SUMO's stepping
+    (:func:`~hvsumo.processes.yield_to_sumo`)."""
+    yield_to_sumo()
     try:
         receivers = None if receiver_pass is None else receiver_pass()
     except BaseException as err:  # raised again by the run after the join
