@@ -39,28 +39,26 @@ def test_without_figures_it_ends_by_itself(tmp_path):
     assert figures.returncode == 0 and time.perf_counter() - begin < 30
 
 
-def test_more_children_start_once_the_first_is_idle_and_draw_when_told(tmp_path):
-    # the run's second figures' process: started while SUMO steps, once this process's
-    # imports (the `after` thread) and Figure 1 are done; it draws from draw_on_all on (after
+def test_the_second_worker_is_forked_and_draws_when_told(tmp_path):
+    # the run's second figures' worker: forked from the first once its imports are done (no
+    # second import of matplotlib beside SUMO's stepping); it draws from draw_on_all on (after
     # the passes). Every job is drawn, its result in the order submitted.
-    with FigureProcess(tmp_path) as figures:
-        figures.submit(os.getpid)  # (Figure 1)
-        gate = threading.Event()
-        imports = threading.Thread(target=gate.wait)
-        imports.start()
-        figures.add_workers(2, after=imports)
-        time.sleep(1.0)
-        assert figures.workers == 1  # waits for the imports
-        gate.set()
-        begin = time.perf_counter()
-        while figures.workers < 2 and time.perf_counter() - begin < 30:
-            time.sleep(0.05)
+    with FigureProcess(tmp_path, workers=2) as figures:
         assert figures.workers == 2
+        figures.submit(os.getpid)  # (Figure 1 and what the passes hand over)
+        for _ in range(3):
+            figures.submit(os.getppid)
+        time.sleep(1.0)
         figures.draw_on_all()
-        for _ in range(6):
-            figures.submit(os.getpid)
-        pids = figures.result()
-    assert len(pids) == 7 and all(isinstance(p, int) for p in pids)
+        for _ in range(40):
+            figures.submit(time.sleep, 0.02)
+            figures.submit(os.getppid)
+        drawn = figures.result()
+    assert len(drawn) == 84
+    first_worker, parents = drawn[0], drawn[1:4] + drawn[5::2]
+    assert parents[:3] == [os.getpid()] * 3  # before draw_on_all: only the first worker
+    assert set(parents[3:]) == {os.getpid(), first_worker}  # after it, both; the second
+    assert not list(tmp_path.glob("figures_result_*"))  # forked by the first
 
 
 @pytest.mark.skipif(not hasattr(os, "getpriority"), reason="no Unix priorities")

@@ -3,14 +3,14 @@
 Drawing the paper's figures, the maps and the receivers' figures takes seconds of matplotlib,
 which the run's own process would otherwise spend after its passes. :class:`FigureProcess`
 starts a child (:func:`hvsumo.processes.start_child`) as the run starts, which imports
-matplotlib and pandas while SUMO steps, and more (up to :data:`FIGURE_WORKERS`) once the first
-has drawn what it was given (:meth:`FigureProcess.add_workers`: while SUMO steps, the core that
-SUMO leaves is then free). Each job goes to the first child
-that is free (it asks for one by a byte on its stdout), so after the passes the figures are
-drawn on both cores while the run writes its tables and GeoPackage; :meth:`FigureProcess.submit`
-never waits for a child (a thread per child feeds it). Figure 1 (it needs nothing of the run)
-is drawn while SUMO steps. A run that draws no figures (a stop) closes the pipes and the
-children end.
+matplotlib and pandas while SUMO steps, then forks the other workers (up to
+:data:`FIGURE_WORKERS`): a fork shares the imported modules, so a second worker costs no second
+import (about a second of CPU beside SUMO's stepping, whose core it would share) and little
+memory. Each job goes to the first worker that is free (it asks for one by a byte on its pipe),
+so after the passes the figures are drawn on both cores while the run writes its tables and
+GeoPackage; :meth:`FigureProcess.submit` never waits for a worker (a thread per worker feeds
+it). Figure 1 (it needs nothing of the run) is drawn while SUMO steps. A run that draws no
+figures (a stop) closes the pipes and the workers end.
 """
 
 from __future__ import annotations
@@ -37,87 +37,80 @@ from hvsumo.processes import (
 
 #: The children's code.
 CHILD_CODE = "from hvsumo.run.figure_process import main; main()"
-#: Children drawing at once: the machine's cores, at most 2 (a run's figures after its passes
-#: are a handful of jobs; each child holds matplotlib, about 100 MB).
+#: Workers drawing at once: the machine's cores, at most 2 (a run's figures after its passes
+#: are a handful of jobs).
 FIGURE_WORKERS = max(1, min(2, os.cpu_count() or 1))
 #: What a child writes to its stdout when it is ready for the next job.
 READY = b"r"
 
 
-class FigureProcess:
-    """The figure children of a run; *work_dir* holds their result files. A context manager
-    (its exit ends the children, dropping what was not drawn).
+class _Forked:
+    """A worker forked by the first child (:func:`main`): its pipes, and the first child's
+    process for its end (the first child waits for it before it exits)."""
 
-    It starts with one child, which imports matplotlib and draws Figure 1 while SUMO steps;
-    :meth:`add_workers` starts the others once the first child is idle and a given thread has
-    ended (their imports would otherwise compete for the cores), so that they are ready when
-    the passes end; they take jobs from :meth:`draw_on_all` on.
+    def __init__(self, first: subprocess.Popen, stdin, stdout):
+        self.first, self.stdin, self.stdout = first, stdin, stdout
+
+    @property
+    def returncode(self) -> int | None:
+        return self.first.returncode
+
+    def poll(self) -> int | None:
+        return self.first.poll()
+
+    def wait(self, timeout: float | None = None) -> int:
+        return self.first.wait(timeout)
+
+
+class FigureProcess:
+    """The figure workers of a run; *work_dir* holds their result files. A context manager
+    (its exit ends the workers, dropping what was not drawn).
+
+    The first worker imports matplotlib and draws Figure 1 while SUMO steps; the others
+    (*workers* in all, :data:`FIGURE_WORKERS` by default), forked from it once its imports are
+    done, take jobs from :meth:`draw_on_all` on.
     """
 
-    def __init__(self, work_dir: Path):
+    def __init__(self, work_dir: Path, workers: int = FIGURE_WORKERS):
         work_dir.mkdir(parents=True, exist_ok=True)
-        self._dir = work_dir
         self._jobs: queue.Queue = queue.Queue()
         self._submitted = 0
-        self._results, self._children, self._feeders = [], [], []
-        self._lock = threading.Lock()     # the children's lists, between add_workers and result
-        self._closing = False
-        self._idle = threading.Event()    # the first child waits for a job
-        self._all_draw = threading.Event()  # every child takes jobs, not only the first
-        self._start_child()
-
-    def _start_child(self) -> None:
-        path = self._dir / f"figures_result_{len(self._children)}.pickle"
-        path.unlink(missing_ok=True)
-        child = start_child(CHILD_CODE, str(path), stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-        feeder = threading.Thread(target=self._feed, args=(child, not self._children),
-                                  daemon=True)
-        self._results.append(path)
-        self._children.append(child)
-        self._feeders.append(feeder)
-        feeder.start()
-
-    def add_workers(self, workers: int = FIGURE_WORKERS,
-                    after: threading.Thread | None = None) -> None:
-        """Start children up to *workers* in all (:data:`FIGURE_WORKERS`), from a thread, once
-        *after* (if given) has ended and the first child has drawn every job submitted so far
-        (none once :meth:`result` or :meth:`close` has been called). They take jobs from
-        :meth:`draw_on_all` on."""
-        def when_idle() -> None:
-            if after is not None:
-                after.join()
-            self._idle.wait()
-            with self._lock:
-                while len(self._children) < workers and not self._closing:
-                    self._start_child()
-
-        threading.Thread(target=when_idle, name="hvsumo figures", daemon=True).start()
+        self._all_draw = threading.Event()  # every worker takes jobs, not only the first
+        self._results = [work_dir / f"figures_result_{k}.pickle" for k in range(workers)]
+        for path in self._results:
+            path.unlink(missing_ok=True)
+        # the forked workers' pipes: (their jobs' read end, their requests' write end) go to
+        # the child; the other ends stay here
+        pipes = [(os.pipe(), os.pipe()) for _ in range(workers - 1)]
+        args = [str(self._results[0])]
+        for path, ((jobs_r, _), (_, ready_w)) in zip(self._results[1:], pipes, strict=True):
+            args += [str(path), str(jobs_r), str(ready_w)]
+        first = start_child(CHILD_CODE, *args, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            pass_fds=[fd for (r, _), (_, w) in pipes for fd in (r, w)])
+        self._children: list = [first]
+        for (jobs_r, jobs_w), (ready_r, ready_w) in pipes:
+            os.close(jobs_r)
+            os.close(ready_w)
+            self._children.append(_Forked(first, os.fdopen(jobs_w, "wb"),
+                                          os.fdopen(ready_r, "rb", buffering=0)))
+        self._feeders = [threading.Thread(target=self._feed, args=(child, k == 0), daemon=True)
+                         for k, child in enumerate(self._children)]
+        for feeder in self._feeders:
+            feeder.start()
 
     def draw_on_all(self) -> None:
-        """From now on every child takes jobs. Until then only the first does; the others,
-        started by :meth:`add_workers`, wait ready while the run's own work (its passes)
-        takes the other core."""
-        self._all_draw.set()
-
-    def _stop_adding(self) -> None:
-        """No more children (a waiting :meth:`add_workers` thread gives up), and every child
-        takes jobs."""
-        with self._lock:
-            self._closing = True
-        self._idle.set()
+        """From now on every worker takes jobs. Until then only the first does; the others
+        wait ready while the run's own work (its passes) takes the other core."""
         self._all_draw.set()
 
     def _feed(self, child: subprocess.Popen, first: bool) -> None:
-        """(A thread per child.) Each time *child* asks, hand it the next job; at the end of
-        the jobs (None), close its stdin. A child that died leaves its jobs to the others.
-        The *first* child's feeder tells when it waits with no job left; the others wait for
-        :meth:`draw_on_all`."""
+        """(A thread per worker.) Each time *child* asks, hand it the next job; at the end of
+        the jobs (None), close its stdin. A worker that died leaves its jobs to the others.
+        All but the *first* wait for :meth:`draw_on_all`."""
         if not first:
             self._all_draw.wait()
         with contextlib.suppress(BrokenPipeError, OSError, ValueError):
             while child.stdout.read(1) == READY:
-                if first and self._jobs.empty():
-                    self._idle.set()
                 job = self._jobs.get()
                 if job is None:
                     self._jobs.put(None)  # for the other children
@@ -144,7 +137,7 @@ class FigureProcess:
         SimulationError
             If drawing failed otherwise, or a child ended without a result.
         """
-        self._stop_adding()
+        self._all_draw.set()
         self._jobs.put(None)
         for child, feeder in zip(self._children, self._feeders, strict=True):
             feeder.join()
@@ -160,20 +153,22 @@ class FigureProcess:
 
     @property
     def workers(self) -> int:
-        """The children started so far."""
+        """The workers (the first child and those it forks)."""
         return len(self._children)
 
     @property
     def returncode(self) -> int | None:
-        """The children's largest exit status, None while one runs."""
-        codes = [child.poll() for child in self._children]
-        return None if None in codes else max(codes)
+        """The first child's exit status (it ends after the workers it forked), None while it
+        runs."""
+        return self._children[0].poll()
 
     def close(self) -> None:
-        self._stop_adding()
+        self._all_draw.set()
         self._jobs.put(None)
-        for child in self._children:
-            end_child(child)  # no figures: a child ends after its imports
+        for child in self._children[1:]:  # the forked workers' job pipes: they end
+            with contextlib.suppress(BrokenPipeError, OSError):
+                child.stdin.close()
+        end_child(self._children[0])  # no figures: a worker ends after its imports
         for path in self._results:
             path.unlink(missing_ok=True)
 
@@ -185,16 +180,37 @@ class FigureProcess:
 
 
 def main() -> None:
-    """A child: import the figures' modules, then ask for jobs (:data:`READY` on stdout) and
-    run each ``(index, draw, args)`` read from stdin; at the end of its input write what each
-    returned by index, or the first error, to the result file argv[1]
-    (:func:`~hvsumo.processes.write_result`)."""
+    """A child: import the figures' modules, fork the other workers (argv: after the first
+    worker's result file, a (result file, jobs fd, requests fd) triple per other worker), then
+    in each worker ask for jobs (:data:`READY` on its requests pipe) and run each ``(index,
+    draw, args)`` read from its jobs pipe; at the end of its input write what each returned by
+    index, or the first error, to its result file (:func:`~hvsumo.processes.write_result`).
+    The first worker exits after those it forked."""
     die_with_parent()
     yield_to_sumo()  # SUMO's stepping first (hvsumo.processes)
     import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
 
+    result, jobs = Path(sys.argv[1]), sys.stdin.buffer
     ask = os.fdopen(os.dup(1), "wb", buffering=0)
     os.dup2(2, 1)  # what a figure prints goes to stderr, not into the requests for jobs
+    others = [(Path(path), int(jobs_fd), int(ask_fd)) for path, jobs_fd, ask_fd in
+              zip(sys.argv[2::3], sys.argv[3::3], sys.argv[4::3], strict=True)]
+    forked = []
+    for k, (path, jobs_fd, ask_fd) in enumerate(others):
+        pid = os.fork()
+        if pid == 0:  # a forked worker: its own pipes and result (the first's pipes, and those
+            die_with_parent()  # of the workers still to be forked, closed here)
+            jobs.close()
+            ask.close()
+            for _, later_jobs, later_ask in others[k + 1:]:
+                os.close(later_jobs)
+                os.close(later_ask)
+            result, jobs, ask = path, os.fdopen(jobs_fd, "rb"), os.fdopen(ask_fd, "wb", 0)
+            forked = []
+            break
+        forked.append(pid)
+        os.close(jobs_fd)
+        os.close(ask_fd)
 
     def draw_all() -> dict:
         drawn = {}
@@ -202,10 +218,13 @@ def main() -> None:
             with contextlib.suppress(BrokenPipeError):
                 ask.write(READY)
             try:
-                index, draw, args = pickle.load(sys.stdin.buffer)
+                index, draw, args = pickle.load(jobs)
             except EOFError:
                 return drawn
             drawn[index] = draw(*args)
 
-    write_result(Path(sys.argv[1]), draw_all)
+    write_result(result, draw_all)
+    for pid in forked:  # (the first worker) the run's wait for it covers the others
+        with contextlib.suppress(ChildProcessError):
+            os.waitpid(pid, 0)
     exit_at_once()  # every figure is written: the run need not wait for matplotlib's teardown

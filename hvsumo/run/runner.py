@@ -293,8 +293,12 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         duration_s=scenario.duration_s, log_path=log_path, progress=progress, gui=gui,
         begin_s=scenario.begin_s, user_files=user_files, adopted=types.adopted)
 
+    # with noise maps this process computes them after the passes for longer than one figures'
+    # worker draws: one worker then
+    workers = 1 if scenario.receiver_grids or scenario.facade_receivers else FIGURE_WORKERS
     with (stop_on_signals() as stop,
-          FigureProcess(sumo_dir) if spec.figures else contextlib.nullcontext() as process):
+          FigureProcess(sumo_dir, workers) if spec.figures else contextlib.nullcontext()
+          as process):
         # Figure 1 needs nothing of the run: drawn while SUMO steps
         figures = None if process is None else RunFigures(
             process, sumo_dir, out, scenario, ctx.metadata,
@@ -306,12 +310,6 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         warm_up = threading.Thread(target=_import_outputs, args=(scenario, receiver_pass, built),
                                    name="hvsumo imports", daemon=True)
         warm_up.start()
-        if figures is not None and not (scenario.receiver_grids or scenario.facade_receivers):
-            # the figures are what the run waits for after its passes: more processes for
-            # them, started once this process's imports and Figure 1 are done (then SUMO
-            # leaves a core free); with noise maps this process computes them after the
-            # passes for longer than one figures' process draws
-            figures.process.add_workers(after=warm_up)
         # libsumo steps in a child process, whose memory (SUMO's FCD writer) is freed before
         # the passes; sumo-gui runs in its own process already (traci)
         stepped = step_sumo(job, stop) if gui else step_child.run(job, stop, sumo_dir)
