@@ -40,9 +40,9 @@ def test_without_figures_it_ends_by_itself(tmp_path):
 
 
 def test_the_second_worker_is_forked_and_draws_when_told(tmp_path):
-    # the run's second figures' worker: forked from the first once its imports are done (no
-    # second import of matplotlib beside SUMO's stepping); it draws from draw_on_all on (after
-    # the passes). Every job is drawn, its result in the order submitted.
+    # the run's second figures' worker: forked from the first after its first job (no second
+    # import of matplotlib beside SUMO's stepping, its caches warm); it draws from draw_on_all
+    # on (after the passes). Every job is drawn, its result in the order submitted.
     with FigureProcess(tmp_path, workers=2) as figures:
         assert figures.workers == 2
         figures.submit(os.getpid)  # (Figure 1 and what the passes hand over)

@@ -3,9 +3,10 @@
 Drawing the paper's figures, the maps and the receivers' figures takes seconds of matplotlib,
 which the run's own process would otherwise spend after its passes. :class:`FigureProcess`
 starts a child (:func:`hvsumo.processes.start_child`) as the run starts, which imports
-matplotlib and pandas while SUMO steps, then forks the other workers (up to
-:data:`FIGURE_WORKERS`): a fork shares the imported modules, so a second worker costs no second
-import (about a second of CPU beside SUMO's stepping, whose core it would share) and little
+matplotlib and pandas while SUMO steps, and forks the other workers (up to
+:data:`FIGURE_WORKERS`) once it has drawn its first job: a fork shares the imported modules and
+the fonts and caches that job warmed, so a second worker costs no second import (about a second
+of CPU beside SUMO's stepping, whose core it would share), no cold first figure and little
 memory. Each job goes to the first worker that is free (it asks for one by a byte on its pipe),
 so after the passes the figures are drawn on both cores while the run writes its tables and
 GeoPackage; :meth:`FigureProcess.submit` never waits for a worker (a thread per worker feeds
@@ -16,6 +17,7 @@ figures (a stop) closes the pipes and the workers end.
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import pickle
 import queue
@@ -67,8 +69,8 @@ class FigureProcess:
     (its exit ends the workers, dropping what was not drawn).
 
     The first worker imports matplotlib and draws Figure 1 while SUMO steps; the others
-    (*workers* in all, :data:`FIGURE_WORKERS` by default), forked from it once its imports are
-    done, take jobs from :meth:`draw_on_all` on.
+    (*workers* in all, :data:`FIGURE_WORKERS` by default), forked from it after its first job,
+    take jobs from :meth:`draw_on_all` on.
     """
 
     def __init__(self, work_dir: Path, workers: int = FIGURE_WORKERS):
@@ -180,51 +182,53 @@ class FigureProcess:
 
 
 def main() -> None:
-    """A child: import the figures' modules, fork the other workers (argv: after the first
-    worker's result file, a (result file, jobs fd, requests fd) triple per other worker), then
-    in each worker ask for jobs (:data:`READY` on its requests pipe) and run each ``(index,
-    draw, args)`` read from its jobs pipe; at the end of its input write what each returned by
-    index, or the first error, to its result file (:func:`~hvsumo.processes.write_result`).
-    The first worker exits after those it forked."""
+    """A child: import the figures' modules, then ask for jobs (:data:`READY` on its requests
+    pipe) and run each ``(index, draw, args)`` read from its jobs pipe; at the end of its input
+    write what each returned by index, or the first error, to its result file (argv[1],
+    :func:`~hvsumo.processes.write_result`). After its first job it forks the other workers
+    (argv: a (result file, jobs fd, requests fd) triple each), which then start with the fonts
+    and caches that job warmed; it exits after them."""
     die_with_parent()
     yield_to_sumo()  # SUMO's stepping first (hvsumo.processes)
     import hvsumo.plots  # noqa: F401  (matplotlib, pandas: while SUMO steps)
 
-    result, jobs = Path(sys.argv[1]), sys.stdin.buffer
     ask = os.fdopen(os.dup(1), "wb", buffering=0)
     os.dup2(2, 1)  # what a figure prints goes to stderr, not into the requests for jobs
     others = [(Path(path), int(jobs_fd), int(ask_fd)) for path, jobs_fd, ask_fd in
               zip(sys.argv[2::3], sys.argv[3::3], sys.argv[4::3], strict=True)]
-    forked = []
-    for k, (path, jobs_fd, ask_fd) in enumerate(others):
-        pid = os.fork()
-        if pid == 0:  # a forked worker: its own pipes and result (the first's pipes, and those
-            die_with_parent()  # of the workers still to be forked, closed here)
-            jobs.close()
-            ask.close()
-            for _, later_jobs, later_ask in others[k + 1:]:
-                os.close(later_jobs)
-                os.close(later_ask)
-            result, jobs, ask = path, os.fdopen(jobs_fd, "rb"), os.fdopen(ask_fd, "wb", 0)
-            forked = []
-            break
-        forked.append(pid)
-        os.close(jobs_fd)
-        os.close(ask_fd)
-
-    def draw_all() -> dict:
-        drawn = {}
-        while True:
-            with contextlib.suppress(BrokenPipeError):
-                ask.write(READY)
-            try:
-                index, draw, args = pickle.load(jobs)
-            except EOFError:
-                return drawn
-            drawn[index] = draw(*args)
-
-    write_result(result, draw_all)
-    for pid in forked:  # (the first worker) the run's wait for it covers the others
+    forked: list[int] = []
+    write_result(Path(sys.argv[1]), lambda: _draw_all(sys.stdin.buffer, ask, others, forked))
+    for pid in forked:  # the run's wait for this process covers the others
         with contextlib.suppress(ChildProcessError):
             os.waitpid(pid, 0)
     exit_at_once()  # every figure is written: the run need not wait for matplotlib's teardown
+
+
+def _draw_all(jobs, ask, others: list, forked: list[int]) -> dict:
+    """A worker's jobs until the end of *jobs*: {index: what draw returned}; after the first,
+    the *others* forked (their pids appended to *forked*)."""
+    drawn = {}
+    while True:
+        with contextlib.suppress(BrokenPipeError):
+            ask.write(READY)
+        try:
+            index, draw, args = pickle.load(jobs)
+        except EOFError:
+            return drawn
+        drawn[index] = draw(*args)
+        for k, (path, jobs_fd, ask_fd) in enumerate(others):
+            pid = os.fork()
+            if pid == 0:  # a forked worker: its own pipes and result (the first's pipes, and
+                die_with_parent()  # those of the workers still to be forked, closed here)
+                jobs.close()
+                ask.close()
+                for _, later_jobs, later_ask in others[k + 1:]:
+                    os.close(later_jobs)
+                    os.close(later_ask)
+                mine = os.fdopen(jobs_fd, "rb"), os.fdopen(ask_fd, "wb", buffering=0)
+                write_result(path, functools.partial(_draw_all, *mine, [], []))
+                exit_at_once()
+            forked.append(pid)
+            os.close(jobs_fd)
+            os.close(ask_fd)
+        others = []
