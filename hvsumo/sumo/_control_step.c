@@ -78,7 +78,7 @@ static int take(PyObject *obj, Py_buffer *view, int writable, const char *format
 
 #define N_BUFFERS 13
 
-static PyObject *control_step(PyObject *self, PyObject *args)
+static PyObject *control_step(PyObject *Py_UNUSED(self), PyObject *args)
 {
     PyObject *obj[N_BUFFERS];
     double descent_speed, step_s, max_deceleration, held_back_tolerance, grade_0, grade_step,
@@ -184,7 +184,12 @@ static PyMethodDef methods[] = {
      "One step of the controller's arithmetic (see hvsumo.sumo.control_kernel.control_step)."},
     {NULL, NULL, 0, NULL}};
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_control_step",
-                                    "hvsumo.sumo.control_kernel's step, in C.", -1, methods};
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT,
+    .m_name = "_control_step",
+    .m_doc = "hvsumo.sumo.control_kernel's step, in C.",
+    .m_size = -1,
+    .m_methods = methods,
+};
 
 PyMODINIT_FUNC PyInit__control_step(void) { return PyModule_Create(&module); }
