@@ -40,8 +40,8 @@ from hvsumo.processes import (
 #: The children's code.
 CHILD_CODE = "from hvsumo.run.figure_process import main; main()"
 #: Workers drawing at once: the machine's cores, at most 2 (a run's figures after its passes
-#: are a handful of jobs).
-FIGURE_WORKERS = max(1, min(2, os.cpu_count() or 1))
+#: are a handful of jobs); one where the system cannot fork (Windows).
+FIGURE_WORKERS = max(1, min(2, os.cpu_count() or 1)) if hasattr(os, "fork") else 1
 #: What a child writes to its stdout when it is ready for the next job.
 READY = b"r"
 
