@@ -105,7 +105,7 @@ class FigureProcess:
         wait ready while the run's own work (its passes) takes the other core."""
         self._all_draw.set()
 
-    def _feed(self, child: subprocess.Popen, first: bool) -> None:
+    def _feed(self, child: subprocess.Popen | _Forked, first: bool) -> None:
         """(A thread per worker.) Each time *child* asks, hand it the next job; at the end of
         the jobs (None), close its stdin. A worker that died leaves its jobs to the others.
         All but the *first* wait for :meth:`draw_on_all`."""
@@ -218,8 +218,10 @@ def _draw_all(jobs, ask, others: list, forked: list[int]) -> dict:
         drawn[index] = draw(*args)
         for k, (path, jobs_fd, ask_fd) in enumerate(others):
             pid = os.fork()
-            if pid == 0:  # a forked worker: its own pipes and result (the first's pipes, and
-                die_with_parent()  # those of the workers still to be forked, closed here)
+            if pid == 0:
+                # a forked worker: its own pipes and result; the first's pipes, and those of
+                # the workers still to be forked, closed here
+                die_with_parent()
                 jobs.close()
                 ask.close()
                 for _, later_jobs, later_ask in others[k + 1:]:

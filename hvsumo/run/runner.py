@@ -295,7 +295,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
 
     # with noise maps this process computes them after the passes for longer than one figures'
     # worker draws: one worker then
-    workers = 1 if scenario.receiver_grids or scenario.facade_receivers else FIGURE_WORKERS
+    workers = 1 if maps is not None else FIGURE_WORKERS
     with (stop_on_signals() as stop,
           FigureProcess(sumo_dir, workers) if spec.figures else contextlib.nullcontext()
           as process):
@@ -356,6 +356,8 @@ def _receiver_pass(scenario: Scenario, types: VehicleTypes, layout: NetworkLayou
                             source_heights=types.source_heights(scenario.emission), site=site)
 
     return build
+
+
 def _insertion_loss(ctx: RunContext, sinks: RunSinks, receivers) -> pd.DataFrame:
     """The barriers' and buildings' insertion loss at the receivers, by the energy path
     (:func:`~hvsumo.run.insertion_loss.insertion_loss`)."""
