@@ -188,10 +188,11 @@ def save(fig: Figure, path: str | Path, metadata: Mapping[str, str] | None = Non
     wrapped first (:func:`fit_titles`)."""
     path = Path(path)
     fit_titles(fig)
-    if fig.get_layout_engine() is not None:
-        # the layout once, then none: savefig would lay the figure out twice (a draw to lay
-        # it out, and the layout again when it draws)
-        fig.draw_without_rendering()
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        # the layout once, without a draw, then none: savefig would draw the figure twice (a
+        # draw without rendering to lay it out, then the draw that renders); the same pixels
+        engine.execute(fig)
         fig.set_layout_engine(None)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=DPI, format="png", metadata=dict(metadata or {}),

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import gzip
 import math
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -23,16 +24,33 @@ def read_net(net_path: str | Path, with_internal: bool = False):
     net_path = Path(net_path)
     if not net_path.is_file():
         raise InputError("network file not found; expected a SUMO .net.xml", str(net_path))
-    import sumolib.net
-
     try:
-        net = sumolib.net.readNet(str(net_path), withInternal=with_internal)
+        net = sumolib_net().readNet(str(net_path), withInternal=with_internal)
     except Exception as err:  # sumolib raises SAX, Key and Value errors on foreign XML
         raise InputError(f"not a SUMO .net.xml ({describe(err)})", str(net_path)) from None
     if not [e for e in net.getEdges(withInternal=False) if e.getFunction() == ""]:
         raise InputError("no normal edges in the network; expected a SUMO .net.xml",
                          str(net_path))
     return net
+
+
+def sumolib_net():
+    """sumolib's network reader (``sumolib.net``), imported without pyproj.
+
+    sumolib imports pyproj where it is installed (0.06-0.1 s, before SUMO can start) for its
+    geo-coordinate methods, which hvsumo never calls (its own transforms import pyproj where
+    they need it): pyproj is hidden while sumolib is imported, and sumolib takes that as pyproj
+    missing; it is importable again afterwards.
+    """
+    if "sumolib.net" not in sys.modules and "pyproj" not in sys.modules:
+        sys.modules["pyproj"] = None  # an import of it raises ImportError
+        try:
+            import sumolib.net
+        finally:
+            del sys.modules["pyproj"]
+    import sumolib.net
+
+    return sumolib.net
 
 
 def _open_xml(path: Path):

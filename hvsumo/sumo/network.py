@@ -270,9 +270,9 @@ def run_netconvert(arguments: Sequence[str], cwd: str | Path | None = None) -> l
 
 def _check_built(net_path: Path, edges: list[_EdgeSpec], lanes: int, speed: float) -> None:
     """Make sure netconvert kept the geometry: edges, lanes, speeds, end z and 3-D lengths."""
-    import sumolib.net  # here: sumolib brings pyproj (0.1 s)
+    from hvsumo.sumo.net_file import sumolib_net
 
-    net = sumolib.net.readNet(str(net_path))
+    net = sumolib_net().readNet(str(net_path))
     built = sorted(e.getID() for e in net.getEdges(withInternal=False))
     expected = sorted(e.id for e in edges)
     if built != expected:
