@@ -506,6 +506,45 @@ def test_figures_2_3_along_each_trucks_own_route(run):
         assert image.shape[0] > 400 and image.shape[1] > 800
 
 
+def test_the_reference_trucks_recorded_while_sumo_steps_are_what_the_passes_find(
+        net, tmp_path, monkeypatch):
+    """Figures 2-3 drawn while SUMO steps (hvsumo.run.early_references) show what the passes
+    would show: the first truck of each type that SUMO's stepping process recorded, decoded by
+    the passes' own stages, has the same trace and crossings, to the last bit, as the passes'
+    reference (RunResult.reference_trucks, from SUMO's FCD); and its figures are the run's."""
+    from hvsumo.run.figure_jobs import RunFigures, ReferenceFigureFeed
+
+    early, early_jobs = [], []
+    feed_early, draw_early = ReferenceFigureFeed.early, RunFigures.draw_early
+
+    def spy(self, routes):
+        early.append((routes.traces(), routes.trucks()))
+        feed_early(self, routes)
+
+    def spy_job(self, job, *args):
+        early_jobs.append(args[2])  # the truck type
+        return draw_early(self, job, *args)
+
+    monkeypatch.setattr(ReferenceFigureFeed, "early", spy)
+    monkeypatch.setattr(RunFigures, "draw_early", spy_job)
+    result = run_scenario(scenario_file(net.parent, net), tmp_path / "out", progress=False)
+    assert early and early_jobs == ["bdouble"]  # recorded, and drawn while SUMO stepped
+    trace = pd.read_parquet(result.out_dir / "trace.parquet")
+    for traces, trucks in early:
+        for type_id, crossed in trucks.items():
+            pd.testing.assert_frame_equal(crossed, result.reference_trucks[type_id],
+                                          check_exact=True)
+            mine = traces[type_id]
+            passes = trace[trace.vehicle_id == mine.vehicle_id.iloc[0]].sort_values("time_s")
+            assert mine.time_s.tolist() == passes.time_s.tolist()
+            for column in ("x_m", "y_m", "z_m", "speed_kmh", "grade_pct", "total_dBA"):
+                assert mine[column].tolist() == passes[column].tolist(), column
+    assert result.summary["figures"][:3] == ["fig1_levels_vs_speed.png",
+                                             "fig2_grade_speed.png", "fig3_contributions.png"]
+    assert not (result.out_dir / "sumo" / "early").exists()
+    assert not list((result.out_dir / "sumo").glob("reference_*"))
+
+
 @pytest.mark.sumo
 def test_compare_on_a_branched_network(net):
     """`hvsumo compare` on a network that is not one road: per lane element (edge, lane_id,

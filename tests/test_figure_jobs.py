@@ -17,11 +17,20 @@ class Drawn:
 
     sumo_dir = "sumo"
 
+    early_dir = "sumo/early"
+
     def __init__(self):
-        self.jobs = []
+        self.jobs, self.discarded = [], []
 
     def draw(self, into_sumo_dir, job, *args):
         self.jobs.append((job, args))
+        return len(self.jobs) - 1
+
+    def draw_early(self, job, *args):
+        return self.draw(True, job, *args)
+
+    def discard(self, index):
+        self.discarded.append(index)
 
 
 def records(step, slots):
@@ -86,3 +95,32 @@ def test_the_corridor_s_paper_figures_wait_for_the_first_truck_of_every_type():
     assert drawn.jobs[0][1][2] is profile
     feed.finish(sink)
     assert len(drawn.jobs) == 1
+
+
+def test_figures_drawn_while_sumo_steps_stand_when_the_passes_find_the_same_trucks():
+    """The first truck of a type recorded by SUMO's stepping process is drawn at once (into
+    sumo/early/); the passes, finding the same trucks in the same order, draw nothing again."""
+    drawn = Drawn()
+    feed = ReferenceFigureFeed(SimpleNamespace(), {}, drawn)
+    feed.early(Routes({"semi": "s0"}))
+    feed.early(Routes({"rigid": "r0"}))
+    assert [(args[0], args[2], args[-1]) for _, args in drawn.jobs] == [
+        ("sumo/early", "semi", True), ("sumo/early", "rigid", False)]
+    sink = SimpleNamespace(corridor=False, along_routes=Routes({"semi": "s0", "rigid": "r0"}))
+    feed.update(sink, records(30, []), ["s0", "r0"], 30)
+    feed.finish(sink)
+    assert len(drawn.jobs) == 2 and drawn.discarded == []
+
+
+def test_figures_drawn_while_sumo_steps_are_discarded_when_the_passes_find_other_trucks():
+    """If the passes' first truck of a type (from SUMO's FCD) is not the one recorded while
+    SUMO stepped, or the types appeared in another order, what was drawn early is discarded and
+    every route figure is drawn from the passes, the first type with the plain names."""
+    drawn = Drawn()
+    feed = ReferenceFigureFeed(SimpleNamespace(), {}, drawn)
+    feed.early(Routes({"rigid": "r0"}))
+    sink = SimpleNamespace(corridor=False, along_routes=Routes({"semi": "s0", "rigid": "r0"}))
+    feed.update(sink, records(30, []), ["s0", "r0"], 30)
+    assert drawn.discarded == [0]
+    assert [(args[0], args[2], args[-1]) for _, args in drawn.jobs[1:]] == [
+        ("sumo", "semi", True), ("sumo", "rigid", False)]

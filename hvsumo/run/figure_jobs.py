@@ -6,8 +6,10 @@ run is whole) beside the rest. Figure 1 needs nothing of the run and is drawn wh
 :class:`ReferenceFigureFeed` submits Figures 2-3 of the reference trucks during the passes, as
 soon as the trucks they show have left the network: the controller's log says when (a driven
 truck is in it every step from its departure to its arrival, also while it teleports or stands
-at a stop). The receivers' figures and the maps need the whole run and are submitted after the
-passes.
+at a stop). On a network that is not one road they are mostly drawn earlier, while SUMO steps,
+from SUMO's stepping process's record of each (:mod:`hvsumo.sumo.reference_record`), and the
+passes confirm them. The receivers' figures and the maps need the whole run and are submitted
+after the passes.
 """
 
 from __future__ import annotations
@@ -24,7 +26,13 @@ if TYPE_CHECKING:  # (pandas: imported while SUMO steps, not before it starts)
     import numpy as np
 
     from hvsumo.profile import GradeProfile
+    from hvsumo.run.routes import RouteReferences
     from hvsumo.run.sinks import ReferenceSink
+
+
+#: Where the reference trucks' figures drawn while SUMO steps wait for the passes' word, in
+#: ``sumo/``.
+EARLY_DIR = "early"
 
 
 class RunFigures:
@@ -40,23 +48,44 @@ class RunFigures:
     def __init__(self, process: FigureProcess, sumo_dir: Path, out: Path, scenario: Scenario,
                  metadata: dict[str, str], profile: GradeProfile | None = None):
         self.process, self.sumo_dir, self.out = process, sumo_dir, out
-        self._into_sumo_dir: list[bool] = []
+        self.early_dir = sumo_dir / EARLY_DIR
+        self._drawn_in: list[Path | None] = []  # per job: the folder it draws into, or None
+        self._discarded: set[int] = set()
         self.draw(True, draw_figure_1, sumo_dir, scenario, metadata)
         self.references = ReferenceFigureFeed(scenario, metadata, self, profile)
 
-    def draw(self, into_sumo_dir: bool, job, *args) -> None:
+    def draw(self, into_sumo_dir: bool, job, *args) -> int:
         """Submit ``job(*args)`` (a function of :mod:`hvsumo.run.figures`, returning the names
-        of the files it drew); *into_sumo_dir*: it draws into ``sumo/``."""
+        of the files it drew); *into_sumo_dir*: it draws into ``sumo/``. Returns its index."""
+        return self._submit(self.sumo_dir if into_sumo_dir else None, job, args)
+
+    def draw_early(self, job, *args) -> int:
+        """:meth:`draw` for a job that draws into ``sumo/early/`` (its first argument) what may
+        still be :meth:`discard`-ed: the reference trucks' figures drawn while SUMO steps."""
+        self.early_dir.mkdir(parents=True, exist_ok=True)
+        return self._submit(self.early_dir, job, args)
+
+    def _submit(self, directory: Path | None, job, args: tuple) -> int:
         self.process.submit(job, *args)
-        self._into_sumo_dir.append(into_sumo_dir)
+        self._drawn_in.append(directory)
+        return len(self._drawn_in) - 1
+
+    def discard(self, index: int) -> None:
+        """What job *index* (of :meth:`draw_early`) draws is not the run's: left in
+        ``sumo/early/``, which the run removes."""
+        self._discarded.add(index)
 
     def collect(self) -> list[str]:
-        """Wait for every job, move what was drawn into ``sumo/`` beside the rest and return
-        the names of all the figures, in the order submitted."""
+        """Wait for every job, move what was drawn into ``sumo/`` (or ``sumo/early/``) beside
+        the rest and return the names of all the figures, in the order submitted (without the
+        discarded jobs')."""
         names = []
-        for into_sumo_dir, drawn in zip(self._into_sumo_dir, self.process.result(), strict=True):
-            for name in drawn if into_sumo_dir else ():
-                os.replace(self.sumo_dir / name, self.out / name)
+        for k, (directory, drawn) in enumerate(zip(self._drawn_in, self.process.result(),
+                                                   strict=True)):
+            if k in self._discarded:
+                continue
+            for name in drawn if directory is not None else ():
+                os.replace(directory / name, self.out / name)
             names.extend(drawn)
         return names
 
@@ -78,8 +107,17 @@ class ReferenceFigureFeed:
                  profile: GradeProfile | None = None):
         self.scenario, self.metadata, self.figures = scenario, metadata, figures
         self.profile = profile
-        self._decided: set[str] = set()
+        self._decided: dict[str, str] = {}  # truck type → its first vehicle, in order
         self._drawn = 0
+        self._early: dict[str, str] = {}    # of them, those decided while SUMO stepped
+        self._early_jobs: list[int] = []
+
+    def early(self, routes: RouteReferences) -> None:
+        """While SUMO steps: the reference truck of the next type in order, from its record
+        (:mod:`hvsumo.sumo.reference_record`, decoded as the passes decode the FCD), drawn
+        into ``sumo/early/``. The passes confirm it (the same vehicle of the same type, in
+        the same order), or its figures are discarded and drawn from the passes."""
+        self._routes(routes, None, early=True)
 
     def update(self, references: ReferenceSink, records: np.ndarray, slot_ids: list[str],
                last_step: int) -> None:
@@ -98,18 +136,33 @@ class ReferenceFigureFeed:
             self._paper_figures(references, gone)
             return
         routes = references.along_routes
+        seen, early = list(routes.reference.items()), list(self._early.items())
+        common = min(len(seen), len(early))
+        if seen[:common] != early[:common]:  # not what SUMO's stepping recorded: drawn anew
+            for index in self._early_jobs:
+                self.figures.discard(index)
+            self._decided, self._drawn, self._early, self._early_jobs = {}, 0, {}, []
+        self._routes(routes, gone)
+
+    def _routes(self, routes: RouteReferences, gone, early: bool = False) -> None:
         for type_id, vid in routes.reference.items():  # in the order they appeared
             if type_id in self._decided:
                 continue
             if gone is not None and not gone(vid):
                 return  # the types after it wait: the first drawn gets the plain names
-            self._decided.add(type_id)
+            self._decided[type_id] = vid
+            if early:
+                self._early[type_id] = vid
             trace = routes.trace(type_id)
             crossed = None if trace is None else routes.crossed(type_id, trace)
             if crossed is None or len(crossed) < 2:
                 continue
-            self.figures.draw(True, write_route_figures, self.figures.sumo_dir, self.scenario,
-                              type_id, trace, crossed, self.metadata, self._drawn == 0)
+            rest = (self.scenario, type_id, trace, crossed, self.metadata, self._drawn == 0)
+            if early:
+                self._early_jobs.append(self.figures.draw_early(
+                    write_route_figures, self.figures.early_dir, *rest))
+            else:
+                self.figures.draw(True, write_route_figures, self.figures.sumo_dir, *rest)
             self._drawn += 1
 
     def _paper_figures(self, references: ReferenceSink, gone) -> None:

@@ -34,7 +34,8 @@ from hvsumo.files import check_writable, write_json, write_table
 from hvsumo.interrupts import stop_on_signals
 from hvsumo.processes import yield_to_sumo
 from hvsumo.profile import GradeProfile
-from hvsumo.run.figure_jobs import RunFigures
+from hvsumo.run.early_references import EarlyReferences, watch_references
+from hvsumo.run.figure_jobs import EARLY_DIR, RunFigures
 from hvsumo.run.figure_process import FIGURE_WORKERS, FigureProcess
 from hvsumo.run.figures import (
     FIGURE_1,
@@ -243,11 +244,23 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, trucks: str = "plugin"
         with contextlib.nullcontext(step_child) if gui or step_child else StepChild() as child:
             return _run(scenario, out, trucks, gui, progress, cache_dir, child)
     finally:  # read by the passes, or left by a stop or an error: not outputs
-        for path in (out / "sumo" / FCD_FILE, out / "sumo" / CONTROL_LOG_FILE,
-                     ids_path(out / "sumo" / CONTROL_LOG_FILE),
-                     *(out / "sumo" / name for name in (FIGURE_1, FIGURE_2, FIGURE_3)),
+        _remove_scratch(out / "sumo")
+        for path in (*(out / "sumo" / name for name in (FIGURE_1, FIGURE_2, FIGURE_3)),
                      *(out / "sumo").glob("fig[23]_*_*.png")):  # (other trucks' routes)
             path.unlink(missing_ok=True)
+
+
+def _remove_scratch(sumo_dir: Path) -> None:
+    """What SUMO's stepping leaves for the passes in *sumo_dir*: the FCD, the controller's log,
+    the reference trucks' records and their early figures (:mod:`hvsumo.run.early_references`;
+    a stale one is never read as this run's)."""
+    early = sumo_dir / EARLY_DIR
+    for path in (sumo_dir / FCD_FILE, sumo_dir / CONTROL_LOG_FILE,
+                 ids_path(sumo_dir / CONTROL_LOG_FILE), *sumo_dir.glob("reference_*.npz*"),
+                 *(early.iterdir() if early.is_dir() else ())):
+        path.unlink(missing_ok=True)
+    with contextlib.suppress(OSError):
+        early.rmdir()
 
 
 def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool | None,
@@ -277,8 +290,7 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
     sumo_dir = ctx.sumo_dir
     spec = scenario.output
     fcd_path, log_path = sumo_dir / FCD_FILE, sumo_dir / CONTROL_LOG_FILE
-    for stale in (fcd_path, log_path, ids_path(log_path)):
-        stale.unlink(missing_ok=True)
+    _remove_scratch(sumo_dir)
 
     _say_corridor_only(ctx)
     job = StepJob(
@@ -291,7 +303,10 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
         step_s=scenario.step_s, ballistic=scenario.step_method == "ballistic",
         descent_speed=(scenario.heavy_descent_speed_kmh or math.inf) / 3.6,
         duration_s=scenario.duration_s, log_path=log_path, progress=progress, gui=gui,
-        begin_s=scenario.begin_s, user_files=user_files, adopted=types.adopted)
+        begin_s=scenario.begin_s, user_files=user_files, adopted=types.adopted,
+        # the reference trucks of a network that is not one road: recorded by SUMO's stepping
+        # process, their figures drawn while it steps (hvsumo.run.early_references)
+        reference_dir=sumo_dir if _early_references(ctx, gui) else None)
 
     # with noise maps this process computes them after the passes for longer than one figures'
     # worker draws: one worker then
@@ -304,15 +319,24 @@ def _run(scenario: Scenario, out: Path, trucks: str, gui: bool, progress: bool |
             process, sumo_dir, out, scenario, ctx.metadata,
             scenario_profile(scenario, layout) if layout.corridor else None)
         started = time.perf_counter()
-        # while SUMO steps, this process imports what the passes and the outputs need and
-        # builds the receivers' pass
+        # while SUMO steps, this process imports what the passes and the outputs need, builds
+        # the receivers' pass and feeds the figures the reference trucks SUMO's stepping
+        # process recorded
         built: Future = Future()
-        warm_up = threading.Thread(target=_import_outputs, args=(scenario, receiver_pass, built),
+        done = threading.Event()
+        early = None if job.reference_dir is None or figures is None else EarlyReferences(
+            sumo_dir, log_path, layout, scenario.step_s, functools.partial(_stages, ctx),
+            figures.references)
+        warm_up = threading.Thread(target=_while_sumo_steps,
+                                   args=(scenario, receiver_pass, built, early, done),
                                    name="hvsumo imports", daemon=True)
         warm_up.start()
         # libsumo steps in a child process, whose memory (SUMO's FCD writer) is freed before
         # the passes; sumo-gui runs in its own process already (traci)
-        stepped = step_sumo(job, stop) if gui else step_child.run(job, stop, sumo_dir)
+        try:
+            stepped = step_sumo(job, stop) if gui else step_child.run(job, stop, sumo_dir)
+        finally:
+            done.set()
         timing = RunTiming(started, time.perf_counter() - started)
         warm_up.join()
         receivers = built.result()
@@ -527,8 +551,6 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
         TraceSink,
         VehicleStatsSink,
     )
-    from hvsumo.run.stages import CrossingStage, EmissionStage
-    from hvsumo.run.vehicle_steps import EngineBrakeNoise, FcdDecoder
     from hvsumo.sumo.fcd import read_fcd
     from hvsumo.trace import (
         NETWORK_POINT_SOURCE_COLUMNS,
@@ -540,8 +562,7 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
 
     scenario, layout, out, spec = ctx.scenario, ctx.layout, ctx.out, ctx.scenario.output
     partial = stepped.partial
-    # the octave powers: for the element emission (and the receivers)
-    emission = EmissionStage(scenario.emission, spec.bands, octaves=True)
+    decoder, emission, crossings = _stages(ctx)
     # one BLAS thread: the passes' matrix products are small, and OpenBLAS's second thread
     # spins on the core that writes the Parquet files (the mixed hour's passes: 3.0 s with
     # two, 2.7 s with one)
@@ -567,16 +588,10 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
             elements=ElementEmissionSink(layout, spec.point_spacing_m, spec.period_s,
                                          scenario.step_s, *source_heights(ctx)),
             receivers=None if receivers is None else ReceiverSink(receivers, receiver_stream))
-        decoder = FcdDecoder(layout, scenario.trucks, ctx.vehicle_types, ctx.trucks == "plugin",
-                             scenario.step_s, EngineBrakeNoise(scenario.engine_brake_share,
-                                                               scenario.engine_brake_delta_db,
-                                                               scenario.seed),
-                             heavy_axles=ctx.types.heavy_axles, silent=ctx.types.silent)
         # the sinks in a thread of their own while the stages take the next chunk (entered
         # last: the sinks have taken every chunk before the streams close)
-        passes = streams.enter_context(RunPasses(
-            decoder, emission, CrossingStage(layout, spec.point_spacing_m), sinks.all(),
-            pipelined=True))
+        passes = streams.enter_context(RunPasses(decoder, emission, crossings, sinks.all(),
+                                                 pipelined=True))
         # the reference trucks' figures once they have left (the controller's log says when)
         early = figures.references if figures is not None and ctx.trucks == "plugin" else None
         try:
@@ -603,6 +618,40 @@ def _passes(ctx: RunContext, receivers, stepped: Stepped, stop: threading.Event,
                 if stream is not None:
                     stream.close(partial=True)
     return sinks, partial, decoder
+
+
+def _stages(ctx: RunContext) -> tuple:
+    """The stages of the passes (:mod:`hvsumo.run.passes`), new: the decoder, the emission
+    (with the octave powers: for the element emission and the receivers) and the crossings."""
+    from hvsumo.run.stages import CrossingStage, EmissionStage
+    from hvsumo.run.vehicle_steps import EngineBrakeNoise, FcdDecoder
+
+    scenario, spec = ctx.scenario, ctx.scenario.output
+    decoder = FcdDecoder(ctx.layout, scenario.trucks, ctx.vehicle_types, ctx.trucks == "plugin",
+                         scenario.step_s, EngineBrakeNoise(scenario.engine_brake_share,
+                                                           scenario.engine_brake_delta_db,
+                                                           scenario.seed),
+                         heavy_axles=ctx.types.heavy_axles, silent=ctx.types.silent)
+    return (decoder, EmissionStage(scenario.emission, spec.bands, octaves=True),
+            CrossingStage(ctx.layout, spec.point_spacing_m))
+
+
+def _early_references(ctx: RunContext, gui: bool) -> bool:
+    """Whether SUMO's stepping process records the reference trucks for their figures: plugin
+    trucks on a network that is not one road, with figures (the corridor's paper figures
+    need the passes: the descent's first heavy vehicle may be SUMO's), not for the GUI."""
+    return (ctx.scenario.output.figures and ctx.trucks == "plugin" and not gui
+            and not ctx.layout.corridor)
+
+
+def _while_sumo_steps(scenario: Scenario, receiver_pass, built: Future,
+                      early: EarlyReferences | None, done: threading.Event) -> None:
+    """The run's thread while SUMO steps: :func:`_import_outputs`, then (with *early*) the
+    reference trucks' records until *done* (:func:`~hvsumo.run.early_references.
+    watch_references`)."""
+    _import_outputs(scenario, receiver_pass, built)
+    if early is not None and built.exception() is None:
+        watch_references(early, done)
 
 
 def _import_outputs(scenario: Scenario, receiver_pass: Callable[[], ReceiverPass] | None,

@@ -27,6 +27,7 @@ from hvsumo.braking import SERVICE_DECELERATION, DriveCoefficients
 from hvsumo.dynamics import STALL_SPEED, TruckSpec, crawl_speed, stack_trucks
 from hvsumo.sumo.control_kernel import control_step, truck_columns
 from hvsumo.sumo.control_log import CONTROL_LOG_RECORD, ControlLogWriter
+from hvsumo.sumo.reference_record import ReferenceRecorder
 
 #: Acceleration given to controlled trucks in SUMO so their vType never caps a command [m/s²].
 UNCAPPED_ACCEL = 10.0
@@ -74,6 +75,9 @@ class TruckController:
         The driven vTypes of the user's own files, which hvsumo did not write: each of their
         vehicles gets at its departure what hvsumo's own truck vTypes carry
         (:data:`ADOPTED_SETTINGS`); everything else of the vType stays as the user wrote it.
+    recorder : ReferenceRecorder, optional
+        Records the first truck of each type (:mod:`hvsumo.sumo.reference_record`), each
+        written once it has arrived and this log holds its last step.
 
     Notes
     -----
@@ -85,11 +89,14 @@ class TruckController:
 
     def __init__(self, sim, trucks: dict[str, TruckSpec], step_s: float,
                  ballistic: bool = False, log: ControlLogWriter | None = None,
-                 descent_speed: float = np.inf, adopted=frozenset()):
+                 descent_speed: float = np.inf, adopted=frozenset(),
+                 recorder: ReferenceRecorder | None = None):
         self.sim, self.step_s, self.ballistic, self.log = sim, step_s, ballistic, log
+        self.recorder = recorder
         self.descent_speed = descent_speed
         self._adopted = frozenset(adopted)
         self._type_index = {type_id: i for i, type_id in enumerate(trucks)}
+        self._type_names = list(trucks)
         specs = list(trucks.values())
         self._coefficients = DriveCoefficients.of(stack_trucks(specs)) if specs else None
         self._max_speed = np.array([s.max_speed for s in specs])
@@ -113,6 +120,19 @@ class TruckController:
     def _update_membership(self) -> None:
         sim = self.sim
         arrived = sim.simulation.getArrivedIDList()
+        new_ids, new_index = [], []
+        self._membership(arrived, new_ids, new_index)
+        if self.recorder is not None:
+            done = self.recorder.update(
+                zip(new_ids, (self._type_names[i] for i in new_index), strict=True), arrived)
+            if done:
+                self.flush_log()  # their last steps' records first
+                for vid in done:
+                    self.recorder.write(vid)
+            self.recorder.record()
+
+    def _membership(self, arrived, new_ids: list[str], new_index: list[int]) -> None:
+        sim = self.sim
         if arrived and self.ids and not set(arrived).isdisjoint(self.ids):  # (mostly cars)
             gone = set(arrived)
             keep = np.fromiter((vid not in gone for vid in self.ids), bool, len(self.ids))
@@ -122,7 +142,6 @@ class TruckController:
                 self._slot = self._slot[keep]
                 self._desired = self._desired[keep]
                 self._taken = None
-        new_ids, new_index = [], []
         for vid in sim.simulation.getDepartedIDList():
             type_id = sim.vehicle.getTypeID(vid)
             index = self._type_index.get(type_id, -1)

@@ -65,6 +65,8 @@ class StepJob:
     begin_s: float = 0.0  # the SUMO time the run begins at (a .sumocfg's begin) [s]
     user_files: tuple[str, ...] = ()  # the user's own SUMO files, named when SUMO refuses one
     adopted: frozenset = frozenset()  # driven vTypes of the user's files (TruckController)
+    # where the first truck of each type is recorded (hvsumo.sumo.reference_record), or None
+    reference_dir: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -95,6 +97,7 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
     """
     from hvsumo.sumo.control import TruckController
     from hvsumo.sumo.control_log import ControlLogWriter
+    from hvsumo.sumo.reference_record import ReferenceRecorder
     from hvsumo.sumo.simulation import refusal, restrict_heavy_vehicle_lanes, start
 
     sim = start(job.command, job.gui, job.user_files)
@@ -110,9 +113,11 @@ def step_sumo(job: StepJob, stop: threading.Event) -> Stepped:
     try:
         with (_progress(job.duration_s, job.progress) as bar,
               ControlLogWriter(job.log_path) as log):
+            recorder = None if job.reference_dir is None or not job.trucks else \
+                ReferenceRecorder(sim, job.reference_dir, job.trucks, job.step_s)
             controller = TruckController(
                 sim, job.trucks, job.step_s, ballistic=job.ballistic, log=log,
-                descent_speed=job.descent_speed, adopted=job.adopted) \
+                descent_speed=job.descent_speed, adopted=job.adopted, recorder=recorder) \
                 if job.trucks is not None else None
             simulation = sim.simulation
             end = job.begin_s + job.duration_s
