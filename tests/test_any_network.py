@@ -512,7 +512,7 @@ def test_the_reference_trucks_recorded_while_sumo_steps_are_what_the_passes_find
     would show: the first truck of each type that SUMO's stepping process recorded, decoded by
     the passes' own stages, has the same trace and crossings, to the last bit, as the passes'
     reference (RunResult.reference_trucks, from SUMO's FCD); and its figures are the run's."""
-    from hvsumo.run.figure_jobs import RunFigures, ReferenceFigureFeed
+    from hvsumo.run.figure_jobs import ReferenceFigureFeed, RunFigures
 
     early, early_jobs = [], []
     feed_early, draw_early = ReferenceFigureFeed.early, RunFigures.draw_early
