@@ -84,7 +84,8 @@ class TruckController:
     A truck enters the controller when SUMO reports it departed and leaves when SUMO reports
     it arrived; per step the Python cost is three libsumo calls per plugin truck (getSpeed,
     getSlope and, where its command changed, setSpeed) and one call of the compiled
-    :func:`~hvsumo.sumo.control_kernel.control_step` over the trucks.
+    :func:`~hvsumo.sumo.control_kernel.control_step` over the trucks; with a *recorder*, six
+    more per recorded truck (one per truck type, while it is in the network).
     """
 
     def __init__(self, sim, trucks: dict[str, TruckSpec], step_s: float,
