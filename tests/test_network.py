@@ -526,3 +526,19 @@ def test_two_way_network_and_its_layout(ousley_two_way, ousley_net, profile):
     assert start[0] + ratio[0] * 100.0 == pytest.approx(2800 - 100 / math.hypot(1, 0.08),
                                                         abs=1e-3)
     assert lane.getLength() == pytest.approx(1400 * math.hypot(1, 0.08), abs=1e-3)
+
+
+def test_sumolib_s_network_reader_comes_without_pyproj_and_pyproj_stays_importable(
+        ousley_net):
+    """The run's process reads its network before SUMO gets its job: sumolib's reader is
+    imported without pyproj (0.06-0.1 s, for geo methods hvsumo never calls), which the GIS
+    outputs import afterwards (a fresh interpreter: nothing imported before)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from hvsumo.sumo.net_file import read_net; "
+            "net = read_net(sys.argv[1]); assert net.getEdges(); "
+            "assert 'pyproj' not in sys.modules, 'pyproj imported'; "
+            "import sumolib.net; assert not sumolib.net.HAVE_PYPROJ; "
+            "import pyproj; pyproj.CRS('EPSG:28356')")
+    subprocess.run([sys.executable, "-c", code, str(ousley_net)], check=True, timeout=60)
