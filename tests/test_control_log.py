@@ -59,3 +59,19 @@ def test_no_log_reads_as_empty(tmp_path):
     reader = ControlLogReader(tmp_path / "control.log")
     assert reader.ids == [] and len(reader.until(100)) == 0
     assert ids_path(tmp_path / "control.log").name == "control.log.ids"
+
+
+def test_one_truck_s_records_up_to_a_step_read_block_by_block(tmp_path):
+    """What the figures drawn while SUMO steps need of the log (hvsumo.run.early_references):
+    one truck's records up to its last step, from a log SUMO's stepping still appends to (more
+    than one block of READ_RECORDS records), and none for a truck not in the log."""
+    path = tmp_path / "control.log"
+    steps = np.repeat(np.arange(READ_RECORDS), 2)  # two trucks a step: two blocks and more
+    records = _records(steps, np.tile([0, 1], READ_RECORDS))
+    with ControlLogWriter(path) as log:
+        log.append(records, ["semi.0", "rigid.0"])
+    last = READ_RECORDS - 10  # beyond the first block
+    mine = ControlLogReader(path).records_of("rigid.0", last)
+    expected = records[(records["slot"] == 1) & (records["step"] <= last)]
+    np.testing.assert_array_equal(mine, expected)
+    assert len(ControlLogReader(path).records_of("car.0", last)) == 0

@@ -46,9 +46,14 @@ class EarlyReferences:
             self.read += 1
             chunk = read_reference(path)
             decoder, emission, crossings = self.stages()
+            on_lanes = chunk.column("vehicle_id").drop_null()
+            if not len(on_lanes):  # never on a lane: the passes decide its type
+                continue
+            vid = on_lanes[0].as_py()
             log = ControlLogReader(self.log_path)
             last = round(max(chunk.column("timestep_time").to_pylist()) / self.step_s)
-            steps = crossings(emission(decoder.decode(chunk, log.until(last), log.ids)))
+            steps = crossings(emission(decoder.decode(chunk, log.records_of(vid, last),
+                                                      log.ids)))
             routes = RouteReferences(self.layout)
             routes.add(steps, crossings.elements)
             self.feed.early(routes)

@@ -100,6 +100,19 @@ class ControlLogReader:
                     return
                 yield np.frombuffer(data, CONTROL_LOG_RECORD, whole)
 
+    def records_of(self, vehicle_id: str, last_step: int) -> np.ndarray:
+        """The records of one truck up to *last_step*, read block by block (memory: one block
+        and its records, however long the log); none for a truck not in it."""
+        if vehicle_id not in self.ids:
+            return np.empty(0, CONTROL_LOG_RECORD)
+        slot = self.ids.index(vehicle_id)
+        parts = [np.empty(0, CONTROL_LOG_RECORD)]
+        for block in self._blocks:
+            parts.append(block[(block["slot"] == slot) & (block["step"] <= last_step)])
+            if block["step"][-1] > last_step:
+                break
+        return np.concatenate(parts)
+
     def until(self, last_step: int) -> np.ndarray:
         """The records of every step ≤ *last_step* not yet returned."""
         parts = [self._held]
