@@ -60,11 +60,14 @@ class EarlyReferences:
 
 
 def watch_references(early: EarlyReferences, stepped: threading.Event) -> None:
-    """Poll *early* until *stepped* is set (SUMO's stepping has ended: the passes take the
-    rest). An error ends the watch with one line: the passes draw what it did not."""
+    """Poll *early* until *stepped* is set (SUMO's stepping has ended), then once more for
+    what the last steps wrote: every record written is fed, however fast SUMO stepped (the
+    passes take the trucks still in the network at the end). An error ends the watch with one
+    line: the passes draw what it did not."""
     try:
         while not stepped.wait(POLL_S):
             early.poll()
+        early.poll()
     except Exception as err:  # the passes draw these figures (and raise a real error again)
         print(f"hvsumo: the reference trucks' figures wait for the passes ({err})",
               file=sys.stderr)
