@@ -45,11 +45,11 @@ class EarlyReferences:
         while (path := reference_path(self.directory, self.read)).exists():
             self.read += 1
             chunk = read_reference(path)
-            decoder, emission, crossings = self.stages()
             on_lanes = chunk.column("vehicle_id").drop_null()
             if not len(on_lanes):  # never on a lane: the passes decide its type
                 continue
             vid = on_lanes[0].as_py()
+            decoder, emission, crossings = self.stages()
             log = ControlLogReader(self.log_path)
             last = round(max(chunk.column("timestep_time").to_pylist()) / self.step_s)
             steps = crossings(emission(decoder.decode(chunk, log.records_of(vid, last),

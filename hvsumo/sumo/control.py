@@ -118,22 +118,12 @@ class TruckController:
         self._pending: list[tuple] = []           # log rows not yet handed to the writer
         self._pending_rows = 0
 
-    def _update_membership(self) -> None:
+    def _update_membership(self) -> tuple[list[tuple[str, str]], tuple]:
+        """Take SUMO's departed trucks of the plugin types, drop its arrived ones; returns the
+        departed (vehicle id, truck type) pairs and every arrived vehicle."""
         sim = self.sim
         arrived = sim.simulation.getArrivedIDList()
         new_ids, new_index = [], []
-        self._membership(arrived, new_ids, new_index)
-        if self.recorder is not None:
-            done = self.recorder.update(
-                zip(new_ids, (self._type_names[i] for i in new_index), strict=True), arrived)
-            if done:
-                self.flush_log()  # their last steps' records first
-                for vid in done:
-                    self.recorder.write(vid)
-            self.recorder.record()
-
-    def _membership(self, arrived, new_ids: list[str], new_index: list[int]) -> None:
-        sim = self.sim
         if arrived and self.ids and not set(arrived).isdisjoint(self.ids):  # (mostly cars)
             gone = set(arrived)
             keep = np.fromiter((vid not in gone for vid in self.ids), bool, len(self.ids))
@@ -162,10 +152,24 @@ class TruckController:
             self._command = np.concatenate([self._command, np.full(len(new_ids), np.inf)])
             self._desired = np.concatenate([self._desired, np.full(len(new_ids), -np.inf)])
             self._taken = None
+        return [(vid, self._type_names[i]) for vid, i in zip(new_ids, new_index, strict=True)], \
+            arrived
+
+    def _record(self, departed: list[tuple[str, str]], arrived: tuple) -> None:
+        """The recorder's step: the trucks it records that arrived written (after their last
+        steps' log records), then this step of those still in the network."""
+        done = self.recorder.update(departed, arrived)
+        if done:
+            self.flush_log()  # their last steps' records first
+            for vid in done:
+                self.recorder.write(vid)
+        self.recorder.record()
 
     def step(self) -> int:
         """After ``simulationStep``: command the plugin trucks' next speeds; return how many."""
-        self._update_membership()
+        departed, arrived = self._update_membership()
+        if self.recorder is not None:
+            self._record(departed, arrived)
         ids = self.ids
         n = len(ids)
         if n == 0:

@@ -101,8 +101,9 @@ class ControlLogReader:
                 yield np.frombuffer(data, CONTROL_LOG_RECORD, whole)
 
     def records_of(self, vehicle_id: str, last_step: int) -> np.ndarray:
-        """The records of one truck up to *last_step*, read block by block (memory: one block
-        and its records, however long the log); none for a truck not in it."""
+        """The records of one truck up to *last_step*, read block by block from the start of
+        the log (a reader not read before; memory: one block and its records, however long the
+        log); none for a truck not in it."""
         if vehicle_id not in self.ids:
             return np.empty(0, CONTROL_LOG_RECORD)
         slot = self.ids.index(vehicle_id)
